@@ -1,0 +1,209 @@
+"""Simulator: initialisation (§6.3) and the fixed-step update (§6.4) of a diagram.
+
+One step of length ``step_ns`` is ``substeps`` equal sub-steps of length ``h`` (integer
+nanoseconds; ``step_ns`` must divide evenly). A sub-step from ``t_n`` to ``t_{n+1} = t_n + h``::
+
+    for each dynamic block, with its inputs u_n read before anything moves (zero-order hold):
+        mode, x_n  ← update_mode(t_n, x_n, u_n, mode)          # discrete update at step start
+        x_{n+1}    ← RK4(f, x_n, u_n held, t_n → t_{n+1})     # eq 18, classical 4-stage RK4
+        if a witness g(t, x, u_n) of the block changes sign on the step:
+            locate the first crossing t* by bisection on integer ns (to event_tolerance_ns),
+            x(t*) ← RK4 from t_n to t*;  mode, x ← handler(t*, x(t*));  record the event
+            go on from t* to t_{n+1} in the new mode (further crossings likewise)
+    t ← t_{n+1}
+    outputs of dynamic blocks without feedthrough  y_{n+1} = g(t_{n+1}, x_{n+1})   # eq 19, D = 0
+    outputs of source blocks                       y_{n+1} = y(t_{n+1}, x)         # eq 15
+    function blocks (and feedthrough dynamic blocks) in sorted order  y = y(u_{n+1})  # eq 21
+    sink blocks                                    x ← x(t_{n+1}, u_{n+1})          # eq 23
+
+Initialisation sets every state to its initial value, writes the outputs of sources and of dynamic
+blocks from their initial state alone (the report's approximation: ``u`` is not used, and a block
+without feedthrough receives ``u = None`` to make that explicit), then function blocks in order,
+then sinks.
+
+Everything is deterministic: the same diagram, context and inputs give bit-identical results.
+"""
+
+from __future__ import annotations
+
+import math
+
+from eco_sim.errors import SimulationError
+from eco_sim.framework.block import DynamicBlock
+from eco_sim.framework.context import Context, EventRecord
+
+_MAX_EVENTS_PER_SUBSTEP = 16
+
+
+def rk4_step(f, t_s: float, x: tuple, u, mode, h_s: float) -> tuple:
+    """One classical Runge–Kutta step of ``ẋ = f(t, x, u, mode)`` with ``u`` held."""
+    half = 0.5 * h_s
+    n = len(x)
+    if n == 2:  # the common case, written out
+        x0, x1 = x
+        a0, a1 = f(t_s, x, u, mode)
+        b0, b1 = f(t_s + half, (x0 + half * a0, x1 + half * a1), u, mode)
+        c0, c1 = f(t_s + half, (x0 + half * b0, x1 + half * b1), u, mode)
+        d0, d1 = f(t_s + h_s, (x0 + h_s * c0, x1 + h_s * c1), u, mode)
+        s = h_s / 6.0
+        return (x0 + s * (a0 + 2.0 * b0 + 2.0 * c0 + d0), x1 + s * (a1 + 2.0 * b1 + 2.0 * c1 + d1))
+    if n == 1:
+        (x0,) = x
+        (a0,) = f(t_s, x, u, mode)
+        (b0,) = f(t_s + half, (x0 + half * a0,), u, mode)
+        (c0,) = f(t_s + half, (x0 + half * b0,), u, mode)
+        (d0,) = f(t_s + h_s, (x0 + h_s * c0,), u, mode)
+        return (x0 + h_s / 6.0 * (a0 + 2.0 * b0 + 2.0 * c0 + d0),)
+    if n == 0:
+        return x
+    k1 = f(t_s, x, u, mode)
+    k2 = f(t_s + half, tuple([xi + half * k for xi, k in zip(x, k1)]), u, mode)
+    k3 = f(t_s + half, tuple([xi + half * k for xi, k in zip(x, k2)]), u, mode)
+    k4 = f(t_s + h_s, tuple([xi + h_s * k for xi, k in zip(x, k3)]), u, mode)
+    s = h_s / 6.0
+    return tuple([xi + s * (a + 2.0 * b + 2.0 * c + d)
+                  for xi, a, b, c, d in zip(x, k1, k2, k3, k4)])
+
+
+def _crosses(g0: float, g1: float, direction: str) -> bool:
+    if direction == "rising":
+        return g0 < 0.0 <= g1
+    if direction == "falling":
+        return g0 > 0.0 >= g1
+    return (g0 < 0.0 <= g1) or (g0 > 0.0 >= g1)
+
+
+class Simulator:
+    """Runs a :class:`~eco_sim.framework.diagram.Diagram` on contexts at a fixed step."""
+
+    def __init__(self, diagram, step_ns: int, substeps: int = 1, event_tolerance_ns: int = 1):
+        if not isinstance(step_ns, int) or isinstance(step_ns, bool) or step_ns <= 0:
+            raise ValueError(f"step_ns must be a positive integer number of nanoseconds, got {step_ns!r}")
+        if not isinstance(substeps, int) or substeps < 1 or step_ns % substeps:
+            raise ValueError(f"substeps must be a positive integer dividing step_ns={step_ns}, "
+                             f"got {substeps!r}")
+        self.diagram = diagram
+        self.step_ns = step_ns
+        self.substeps = substeps
+        self.substep_ns = step_ns // substeps
+        self.event_tolerance_ns = max(1, int(event_tolerance_ns))
+        d = diagram
+        self._dynamic = [(w.index, w.block, w.inputs, w.outputs) for w in d.dynamic_wirings]
+        self._dynamic_out = [(w.index, w.block, w.outputs) for w in d.dynamic_wirings
+                             if not w.block.direct_feedthrough]
+        self._sources = [(w.index, w.block, w.outputs) for w in d.source_wirings]
+        self._sorted = [(w.index, w.block, w.inputs, w.outputs,
+                         isinstance(w.block, DynamicBlock)) for w in d.sorted_wirings]
+        self._sinks = [(w.index, w.block, w.inputs) for w in d.sink_wirings]
+
+    # -- initialisation (§6.3) ---------------------------------------------------------------
+    def create_context(self, t0_ns: int = 0) -> Context:
+        """A new context at ``t0_ns`` with every state initialised and every signal written."""
+        ctx = Context(self.diagram)
+        ctx.time_ns = int(t0_ns)
+        for w in self.diagram.wirings:
+            b = w.block
+            if b.kind == "dynamic":
+                ctx.states[w.index] = tuple(float(v) for v in b.initial_state())
+                ctx.modes[w.index] = b.initial_mode()
+            elif b.kind in ("source", "sink"):
+                ctx.states[w.index] = b.initial_state()
+        self._write_outputs(ctx)
+        return ctx
+
+    def reset(self, ctx: Context, t0_ns: int = 0) -> None:
+        """Put ``ctx`` back to its initial condition, in place."""
+        fresh = self.create_context(t0_ns)
+        ctx.__dict__.update(fresh.__dict__)
+
+    def _write_outputs(self, ctx: Context) -> None:
+        """Outputs at ctx.time_ns, once every state is there (the tail of §6.4, and §6.3)."""
+        t_s = ctx.time_ns * 1e-9
+        sig, states, modes = ctx.signals, ctx.states, ctx.modes
+        for k, b, outs in self._dynamic_out:
+            for i, v in zip(outs, b.output(t_s, states[k], None, modes[k])):
+                sig[i] = v
+        for k, b, outs in self._sources:
+            for i, v in zip(outs, b.output(t_s, states[k])):
+                sig[i] = v
+        for k, b, ins, outs, dynamic in self._sorted:
+            u = tuple([sig[i] for i in ins])
+            y = b.output(t_s, states[k], u, modes[k]) if dynamic else b.output(u)
+            for i, v in zip(outs, y):
+                sig[i] = v
+        for k, b, ins in self._sinks:
+            states[k] = b.update(t_s, states[k], tuple([sig[i] for i in ins]))
+
+    # -- update (§6.4) -----------------------------------------------------------------------
+    def advance(self, ctx: Context, n_steps: int = 1) -> None:
+        """Advance ``ctx`` by ``n_steps`` whole steps."""
+        for _ in range(n_steps):
+            for _ in range(self.substeps):
+                self._substep(ctx)
+            ctx.step += 1
+
+    def advance_to(self, ctx: Context, time_ns: int) -> None:
+        """Advance to ``time_ns``, which must be on the step grid and not in the past."""
+        delta = int(time_ns) - ctx.time_ns
+        if delta < 0 or delta % self.step_ns:
+            raise ValueError(f"cannot advance from {ctx.time_ns} ns to {time_ns} ns "
+                             f"with a {self.step_ns} ns step")
+        self.advance(ctx, delta // self.step_ns)
+
+    def _substep(self, ctx: Context) -> None:
+        t0 = ctx.time_ns
+        h = self.substep_ns
+        sig, states, modes = ctx.signals, ctx.states, ctx.modes
+        held = [tuple([sig[i] for i in ins]) for _, _, ins, _ in self._dynamic]
+        t0_s = t0 * 1e-9
+        for (k, b, _, _), u in zip(self._dynamic, held):
+            mode, x = b.update_mode(t0_s, states[k], u, modes[k])
+            if b.witnesses:
+                x, mode = self._integrate_with_events(ctx, b, t0, h, x, u, mode)
+            else:
+                x = rk4_step(b.derivatives, t0_s, x, u, mode, h * 1e-9)
+            if not math.isfinite(sum(x)):
+                raise SimulationError("state is not finite", time_ns=t0 + h, block=b.name, state=x)
+            states[k] = x
+            modes[k] = mode
+        ctx.time_ns = t0 + h
+        self._write_outputs(ctx)
+
+    def _integrate_with_events(self, ctx, b, t_ns, h_ns, x, u, mode):
+        f = b.derivatives
+        tol = self.event_tolerance_ns
+        remaining = h_ns
+        for _ in range(_MAX_EVENTS_PER_SUBSTEP):
+            t_s = t_ns * 1e-9
+            x_end = rk4_step(f, t_s, x, u, mode, remaining * 1e-9)
+            first = None
+            for w in b.witnesses:
+                if not w.active(mode):
+                    continue
+                g0 = w.function(t_s, x, u, mode)
+                if not _crosses(g0, w.function((t_ns + remaining) * 1e-9, x_end, u, mode),
+                                w.direction):
+                    continue
+                lo, hi = 0, remaining          # crossing in (lo, hi]
+                while hi - lo > tol:
+                    mid = (lo + hi) // 2
+                    xm = rk4_step(f, t_s, x, u, mode, mid * 1e-9)
+                    if _crosses(g0, w.function((t_ns + mid) * 1e-9, xm, u, mode), w.direction):
+                        hi = mid
+                    else:
+                        lo = mid
+                if first is None or hi < first[0]:
+                    first = (hi, w)
+            if first is None:
+                return x_end, mode
+            dt, w = first
+            x_event = rk4_step(f, t_s, x, u, mode, dt * 1e-9)
+            t_ns += dt
+            remaining -= dt
+            mode, x = w.handler(t_ns * 1e-9, x_event, u, mode)
+            x = tuple(x)
+            ctx.events.append(EventRecord(t_ns, b.name, w.name, mode))
+            if remaining <= 0:
+                return x, mode
+        raise SimulationError(f"more than {_MAX_EVENTS_PER_SUBSTEP} events in one sub-step "
+                              "(chattering witness?)", time_ns=t_ns, block=b.name, state=x)
