@@ -1,0 +1,25 @@
+# What the driver sees: speed, engine speed, gear, pedals and fuel economy.
+#
+# Fuel economy is given both in litres per 100 km and in miles per US gallon
+# (mpg here always means US mpg: 1 US gal = 3.785411784 L, 1 mi = 1609.344 m).
+# Instantaneous values are computed from the current fuel rate and speed; when the vehicle
+# is (nearly) stationary the distance-based figures are not defined and are published as NaN.
+
+std_msgs/Header header     # stamp = sim-clock time of this reading [s, ns]; frame_id unused
+uint64 step                # sim step index [1]
+
+float64 speed_m_s          # vehicle speed [m/s]
+float64 speed_km_h         # vehicle speed [km/h]
+float64 engine_speed_rpm   # engine speed [rev/min]
+int8 gear                  # gear index in force, 0 = neutral, 1..N forward [1]
+float64 throttle           # throttle pedal position applied, 0..1 [1]
+float64 brake              # brake pedal position applied, 0..1 [1]
+float64 clutch             # clutch pedal position γ applied, 0 = down, 1 = up [1]
+float64 fuel_rate_l_h      # instantaneous fuel volume flow [L/h]
+float64 instant_l_100km    # instantaneous fuel consumption [L/100 km]
+float64 instant_mpg        # instantaneous fuel economy [mi/US gal]
+float64 average_l_100km    # average consumption since the last reset [L/100 km]
+float64 average_mpg        # average fuel economy since the last reset [mi/US gal]
+float64 fuel_used_l        # fuel volume used since the last reset [L]
+float64 distance_m         # distance travelled since the last reset [m]
+float64 elapsed_s          # sim time elapsed since the last reset [s]
