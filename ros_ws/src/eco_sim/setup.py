@@ -1,0 +1,28 @@
+"""ament_python build of the eco_sim package (colcon, or pip for development)."""
+
+from setuptools import find_packages, setup
+
+PACKAGE = "eco_sim"
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(exclude=["test", "test.*"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
+        ("share/" + PACKAGE, ["package.xml"]),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="Eco Sim maintainers",
+    maintainer_email="maintainers@eco-sim.example.org",
+    description="Eco Sim vehicle simulator: block-diagram framework, vehicle models, nodes and CLI.",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            # DDS round trip of eco_msgs/PedalDemand (the foundation's smoke run).
+            "roundtrip = eco_sim.roundtrip:main",
+            "eco-sim-roundtrip = eco_sim.roundtrip:main",
+        ],
+    },
+)
