@@ -118,6 +118,7 @@ class SourcedList(list):
         self.base_dir = base_dir if base_dir is not None else Path(".")
         self.line = line
         self.lines: list[int | None] = []
+        self.origins: dict[int, tuple[str, Path]] = {}
 
     def __deepcopy__(self, memo):
         new = SourcedList(file=self.file, base_dir=self.base_dir, line=self.line)
@@ -125,6 +126,7 @@ class SourcedList(list):
         for v in self:
             new.append(copy.deepcopy(v, memo))
         new.lines = list(self.lines)
+        new.origins = dict(self.origins)
         return new
 
 
@@ -243,6 +245,8 @@ def _sourced(obj: Any, file: str, base_dir: Path) -> Any:
         for v in obj:
             out.append(_sourced(v, out.file, out.base_dir))
         out.lines = list(obj.lines) if isinstance(obj, SourcedList) else [None] * len(out)
+        if isinstance(obj, SourcedList):
+            out.origins = dict(obj.origins)
         return out
     return obj
 
@@ -270,6 +274,9 @@ def _child_loc(container: Any, key: Any, parent: _Loc) -> _Loc:
         return _Loc(container.file, container.lines.get(key, container.line),
                     container.base_dir, parent.chain)
     if isinstance(container, SourcedList):
+        origin = container.origins.get(key)
+        if origin is not None:
+            return _Loc(origin[0], None, origin[1], parent.chain)
         line = container.lines[key] if key < len(container.lines) else None
         return _Loc(container.file, line or container.line, container.base_dir, parent.chain)
     return parent
@@ -279,6 +286,21 @@ def _node_loc(node: Any, parent: _Loc) -> _Loc:
     if isinstance(node, (SourcedDict, SourcedList)):
         return _Loc(node.file, node.line, node.base_dir, parent.chain)
     return parent
+
+
+def _loc_at(node: Any, field_path: str, loc: _Loc) -> _Loc:
+    """Location of the deepest part of ``field_path`` (``"a.b[2][0]"``) that exists in ``node``."""
+    for part in re.findall(r"[^.\[\]/]+|\[\d+\]", field_path or ""):
+        key: Any = int(part[1:-1]) if part.startswith("[") else part
+        if isinstance(node, Mapping) and key in node:
+            loc = _child_loc(node, key, loc)
+            node = node[key]
+        elif isinstance(node, list) and isinstance(key, int) and key < len(node):
+            loc = _child_loc(node, key, loc)
+            node = node[key]
+        else:
+            break
+    return loc
 
 
 def _join(path: str, key: Any) -> str:
@@ -468,6 +490,13 @@ def _convert(tp: Any, value: Any, loc: _Loc, path: str, meta: Mapping[str, Any])
                 if e.field != path or type(None) not in args:
                     raise
                 raise ConfigError(e.file, e.field, e.value, e.expected + " or null") from None
+        # A mapping (or a file reference) can only mean the one dataclass option: report its own
+        # errors rather than "none of the options matched".
+        dcs = [a for a in options if dataclasses.is_dataclass(a)]
+        textual = any(a is str or typing.get_origin(a) is Literal
+                      or (isinstance(a, type) and issubclass(a, (Path, enum.Enum))) for a in options)
+        if len(dcs) == 1 and (isinstance(value, Mapping) or (isinstance(value, str) and not textual)):
+            return _build(dcs[0], value, loc, path)
         first_error = None
         for option in options:
             try:
@@ -582,8 +611,7 @@ def _build(cls: type, value: Any, loc: _Loc, path: str) -> Any:
         return cls(**kwargs)
     except (InvalidField, ConfigError) as e:
         # ConfigError from a dataclass's own checks names the class, not the file: re-aim it.
-        sub = re.split(r"[.\[/]", e.field, maxsplit=1)[0] if e.field else ""
-        eloc = _child_loc(value, sub, loc) if sub in value else loc
+        eloc = _loc_at(value, e.field, loc)
         raise ConfigError(eloc.label(), _join(path, e.field) if e.field else path or "(top level)",
                           _shown(e.value), e.expected) from None
     except (ValueError, TypeError) as e:
@@ -743,8 +771,9 @@ def _set_path(root: SourcedDict, schema: type, keys: list[Any], value: Any, labe
                 raise ConfigError(label, _join(walked, key), value,
                                   f"an index below {n}, the length of '{walked}' in the file")
         if last:
-            if isinstance(node, SourcedDict):
+            if isinstance(node, (SourcedDict, SourcedList)):
                 node.origins[key] = (label, value_base)
+            if isinstance(node, SourcedDict):
                 node.lines.pop(key, None)
             node[key] = _sourced(value, label, value_base) if isinstance(value, (list, dict)) else value
             return
