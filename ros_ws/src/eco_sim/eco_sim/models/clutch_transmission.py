@@ -1,0 +1,248 @@
+"""Clutch and transmission (§5.3, eqs 2–7, figs 7–9), with the wheel brake.
+
+Two rotating inertias: the engine side (I_e, b_e, speed ω_e) and everything between gearbox and
+road, referred to the wheel (I_w, b_w, speed ω_w). The wheel-side clutch plate turns at ω_t = G ω_w.
+
+Slipping (eqs 3a, 3b), with the Coulomb clutch of eq 2, T_cl = γ T_cl,max sign(ω_e − ω_t)::
+
+    I_e ω̇_e = T_e − b_e ω_e − T_cl                                      (3a)
+    I_w ω̇_w = G T_cl − b_w ω_w − T_w − T_b                              (3b)
+
+Locked (eq 5, written in ω_w; ω_e = G ω_w, I_eff = I_w + G² I_e)::
+
+    I_eff ω̇_w = G T_e − (G² b_e + b_w) ω_w − T_w − T_b                  (5)
+    T_ex = [I_w T_e + I_e G (T_w + T_b) + (I_e b_w − I_w b_e) ω_e] / I_eff   (7)
+
+T_w is the tyre load torque r F_w; T_b the brake torque at the wheel (below).
+
+Mode ``(locked, gear, wheel_held)``:
+
+* **lock** — a witness on ω_e − ω_t locates the crossing within the step; the handler locks if
+  |T_ex| ≤ γ T_cl,max (fig 7) and sets ω_e = G ω_w exactly, else the clutch keeps slipping;
+* **unlock** — at each step start (:meth:`update_mode`) if |T_ex| > γ T_cl,max;
+* **gear** — the ``gear`` input rounded to an index 0..N (0 = neutral: no connection, T_cl = 0).
+  On a change the clutch unlocks and both speeds stay continuous (the original set
+  ω_w = ω/G_new, a jump in wheel speed); the clutch slip takes the difference and it re-locks when
+  the plates match;
+* **wheel held** — the brake with stiction. Brake torque T_b = sign(ω_w) β T_brake,max while the
+  wheel turns; a witness on ω_w locates the stop and the handler holds the wheel at ω_w = 0 if the
+  brake can react the torque that would turn it (|T_req| ≤ β T_brake,max, where T_req is the
+  wheel-side torque balance without the brake: G T_cl − T_w slipping, G T_e − T_w locked), which is
+  re-checked at every step start. The brake lives here, not in a separate wheel block, because
+  T_req is this block's own torque balance (the original used sign(0) = +1 at rest and chattered).
+
+Only the equations of the active mode are evaluated (the original integrated the inactive
+state-space block every step as well). No direct feedthrough: outputs come from state and mode.
+"""
+
+from __future__ import annotations
+
+from eco_sim.framework.block import DynamicBlock, Witness
+
+
+def sign(v: float) -> float:
+    return 1.0 if v > 0.0 else (-1.0 if v < 0.0 else 0.0)
+
+
+def clutch_torque_nm(engine_speed_rad_s: float, plate_speed_rad_s: float, clutch_pedal: float,
+                     peak_torque_nm: float) -> float:
+    """Eq 2: T_cl = γ T_cl,max sign(ω_e − ω_t), γ clamped to [0, 1]."""
+    g = 0.0 if clutch_pedal <= 0.0 else (1.0 if clutch_pedal >= 1.0 else clutch_pedal)
+    return g * peak_torque_nm * sign(engine_speed_rad_s - plate_speed_rad_s)
+
+
+def slipping_derivatives(engine_speed_rad_s, wheel_speed_rad_s, engine_torque_nm, clutch_torque,
+                         wheel_load_nm, gear_ratio, i_e, b_e, i_w, b_w):
+    """Eqs 3a, 3b: (ω̇_e, ω̇_w); ``wheel_load_nm`` is T_w + T_b."""
+    return ((engine_torque_nm - b_e * engine_speed_rad_s - clutch_torque) / i_e,
+            (gear_ratio * clutch_torque - b_w * wheel_speed_rad_s - wheel_load_nm) / i_w)
+
+
+def locked_acceleration(engine_speed_rad_s, engine_torque_nm, wheel_load_nm, gear_ratio, i_e, b_e,
+                        i_w, b_w):
+    """Eq 5: ω̇ = [G² T_e − (G² b_e + b_w) ω − G (T_w + T_b)] / (I_w + G² I_e), ω = ω_e."""
+    g2 = gear_ratio * gear_ratio
+    return ((g2 * engine_torque_nm - (g2 * b_e + b_w) * engine_speed_rad_s
+             - gear_ratio * wheel_load_nm) / (i_w + g2 * i_e))
+
+
+def exerted_torque_nm(engine_speed_rad_s, engine_torque_nm, wheel_load_nm, gear_ratio, i_e, b_e,
+                      i_w, b_w):
+    """Eq 7: the torque the locked clutch transmits, T_ex."""
+    return ((i_w * engine_torque_nm + i_e * gear_ratio * wheel_load_nm
+             + (i_e * b_w - i_w * b_e) * engine_speed_rad_s) / (i_w + gear_ratio * gear_ratio * i_e))
+
+
+class ClutchTransmissionBlock(DynamicBlock):
+    """Engine and wheel-side inertias, clutch, gearbox and wheel brake (§5.3, §5.4).
+
+    ==============================  =====  ==================================================
+    port                            unit   meaning
+    ==============================  =====  ==================================================
+    in  engine_torque_nm             N m   T_e from the engine map
+    in  wheel_torque_nm              N m   T_w = r F_w, the tyre's load on the wheel
+    in  clutch_pedal                  -    γ, 0 fully down (open) .. 1 fully up (clamped)
+    in  gear                          -    gear index, rounded to 0..N (0 = neutral)
+    in  brake_torque_capacity_nm     N m   β T_brake,max
+    out engine_speed_rad_s          rad/s  ω_e (state)
+    out clutch_plate_speed_rad_s    rad/s  ω_t = G ω_w (0 in neutral)
+    out wheel_speed_rad_s           rad/s  ω_w (state)
+    out clutch_locked                 -    1.0 locked, 0.0 slipping or neutral
+    out gear_ratio                    -    G of the engaged gear (0 in neutral)
+    ==============================  =====  ==================================================
+
+    States: ``engine_speed_rad_s``, ``wheel_speed_rad_s`` (rad/s).
+    Mode: ``(locked: bool, gear: int, wheel_held: bool)``.
+    """
+
+    input_ports = ("engine_torque_nm", "wheel_torque_nm", "clutch_pedal", "gear",
+                   "brake_torque_capacity_nm")
+    output_ports = ("engine_speed_rad_s", "clutch_plate_speed_rad_s", "wheel_speed_rad_s",
+                    "clutch_locked", "gear_ratio")
+    state_names = ("engine_speed_rad_s", "wheel_speed_rad_s")
+
+    def __init__(self, name: str, engine, wheel, clutch, gearbox, initial_wheel_speed_rad_s=0.0):
+        """Parameters: Engine-, Wheel-, Clutch- and GearboxParams (eco_sim.models.parameters)."""
+        super().__init__(name)
+        self.i_e = engine.inertia_kg_m2
+        self.b_e = engine.viscous_friction_nm_s_rad
+        self.i_w = wheel.inertia_kg_m2
+        self.b_w = wheel.viscous_friction_nm_s_rad
+        self.clutch_peak_nm = clutch.peak_torque_nm
+        self.ratios = (0.0,) + tuple(float(g) for g in gearbox.gear_ratios)
+        self.max_gear = len(self.ratios) - 1
+        self.initial_gear = int(gearbox.initial_gear)
+        self.initial_engine_speed_rad_s = float(engine.initial_speed_rad_s)
+        self.initial_wheel_speed_rad_s = float(initial_wheel_speed_rad_s)
+        self._inv_i_eff = tuple(1.0 / (self.i_w + g * g * self.i_e) for g in self.ratios)
+        self.witnesses = (
+            Witness("clutch_plates_match", self._plate_slip, self._on_plates_match, "both",
+                    lambda mode: not mode[0] and mode[1] != 0),
+            Witness("wheel_stops", self._wheel_speed, self._on_wheel_stop, "both",
+                    lambda mode: not mode[2]),
+        )
+
+    # -- helpers ---------------------------------------------------------------------------
+    def gear_index(self, gear_input: float) -> int:
+        g = int(round(gear_input))
+        return 0 if g < 0 else (self.max_gear if g > self.max_gear else g)
+
+    def _gamma(self, u) -> float:
+        g = u[2]
+        return 0.0 if g <= 0.0 else (1.0 if g >= 1.0 else g)
+
+    def clutch_capacity_nm(self, u) -> float:
+        return self._gamma(u) * self.clutch_peak_nm
+
+    def _brake_torque(self, wheel_speed, required, capacity):
+        """Coulomb brake: opposes rotation; at ω_w = 0 it balances up to its capacity."""
+        if wheel_speed > 0.0:
+            return capacity
+        if wheel_speed < 0.0:
+            return -capacity
+        return capacity if required > capacity else (-capacity if required < -capacity else required)
+
+    def required_brake_torque_nm(self, x, u, locked: bool, gear: int) -> float:
+        """T_req: the wheel-side torque that the brake must react to hold ω_w = 0."""
+        g = self.ratios[gear]
+        if gear == 0:
+            return -u[1]
+        if locked:
+            return g * u[0] - u[1]
+        t_cl = clutch_torque_nm(x[0], 0.0, u[2], self.clutch_peak_nm)
+        return g * t_cl - u[1]
+
+    def exerted_torque_nm(self, x, u, mode) -> float:
+        """T_ex (eq 7) in the locked mode; T_e itself when the brake holds the drivetrain."""
+        locked, gear, held = mode
+        if held:
+            return u[0]
+        g = self.ratios[gear]
+        t_b = self._brake_torque(x[1], g * u[0] - u[1], u[4])
+        return exerted_torque_nm(x[0], u[0], u[1] + t_b, g, self.i_e, self.b_e, self.i_w, self.b_w)
+
+    # -- DynamicBlock ----------------------------------------------------------------------
+    def initial_state(self):
+        return (self.initial_engine_speed_rad_s, self.initial_wheel_speed_rad_s)
+
+    def initial_mode(self):
+        return (False, self.initial_gear, False)
+
+    def derivatives(self, t_s, x, u, mode):
+        locked, gear, held = mode
+        g = self.ratios[gear]
+        w_e, w_w = x
+        t_e, t_w = u[0], u[1]
+        if locked:
+            if held:
+                return (0.0, 0.0)
+            t_b = self._brake_torque(w_w, g * t_e - t_w, u[4])
+            a_w = (g * t_e - (g * g * self.b_e + self.b_w) * w_w - t_w - t_b) * self._inv_i_eff[gear]
+            return (g * a_w, a_w)
+        if gear:
+            gamma = u[2]
+            gamma = 0.0 if gamma <= 0.0 else (1.0 if gamma >= 1.0 else gamma)
+            d = w_e - g * w_w
+            t_cl = gamma * self.clutch_peak_nm * (1.0 if d > 0.0 else (-1.0 if d < 0.0 else 0.0))
+        else:
+            t_cl = 0.0
+        a_e = (t_e - self.b_e * w_e - t_cl) / self.i_e
+        if held:
+            return (a_e, 0.0)
+        t_b = self._brake_torque(w_w, g * t_cl - t_w, u[4])
+        return (a_e, (g * t_cl - self.b_w * w_w - t_w - t_b) / self.i_w)
+
+    def output(self, t_s, x, u, mode):
+        locked, gear, _ = mode
+        g = self.ratios[gear]
+        return (x[0], g * x[1], x[1], 1.0 if locked else 0.0, g)
+
+    def update_mode(self, t_s, x, u, mode):
+        locked, gear, held = mode
+        new_gear = self.gear_index(u[3])
+        if new_gear != gear:
+            gear = new_gear
+            locked = False
+        capacity = self.clutch_capacity_nm(u)
+        if locked:
+            if abs(self.exerted_torque_nm(x, u, (True, gear, held))) > capacity:
+                locked = False
+        elif gear and x[0] == self.ratios[gear] * x[1]:
+            if abs(self.exerted_torque_nm(x, u, (True, gear, held))) <= capacity:
+                locked = True
+        brake_capacity = u[4]
+        if held:
+            if abs(self.required_brake_torque_nm(x, u, locked, gear)) > brake_capacity:
+                held = False
+        elif x[1] == 0.0 and brake_capacity > 0.0:
+            if abs(self.required_brake_torque_nm(x, u, locked, gear)) <= brake_capacity:
+                held = True
+        if locked and held:
+            x = (0.0, 0.0)
+        elif locked:
+            x = (self.ratios[gear] * x[1], x[1])
+        return (locked, gear, held), x
+
+    # -- witnesses -------------------------------------------------------------------------
+    def _plate_slip(self, t_s, x, u, mode):
+        return x[0] - self.ratios[mode[1]] * x[1]
+
+    def _on_plates_match(self, t_s, x, u, mode):
+        _, gear, held = mode
+        x = (self.ratios[gear] * x[1], x[1])
+        if abs(self.exerted_torque_nm(x, u, (True, gear, held))) <= self.clutch_capacity_nm(u):
+            if held:
+                x = (0.0, 0.0)
+            return (True, gear, held), x
+        return mode, x
+
+    def _wheel_speed(self, t_s, x, u, mode):
+        return x[1]
+
+    def _on_wheel_stop(self, t_s, x, u, mode):
+        locked, gear, _ = mode
+        x = (0.0 if locked else x[0], 0.0)
+        capacity = u[4]
+        if capacity > 0.0 and abs(self.required_brake_torque_nm(x, u, locked, gear)) <= capacity:
+            return (locked, gear, True), x
+        return mode, x

@@ -1,0 +1,122 @@
+"""The full vehicle model (§5.1, fig 4): every subsystem block wired into one diagram.
+
+Signal flow (block.port → block.port), D = 0 everywhere except the function blocks and the
+controller::
+
+    driver (source)  throttle_demand, brake_pedal, gear, clutch_override, clutch_demand
+    controller       ← driver.*, drivetrain.clutch_plate_speed_rad_s → throttle, clutch_pedal, blend
+    engine           ← drivetrain.engine_speed_rad_s, controller.throttle
+                     → engine_torque_nm, fuel_rate_kg_s
+    fuel             ← engine.fuel_rate_kg_s → fuel_used_kg, fuel_used_l
+    brake            ← driver.brake_pedal → brake_torque_capacity_nm
+    drivetrain       ← engine.engine_torque_nm, tyre.tyre_torque_nm (as wheel_torque_nm),
+                       controller.clutch_pedal, driver.gear, brake.brake_torque_capacity_nm
+                     → engine_speed_rad_s, clutch_plate_speed_rad_s, wheel_speed_rad_s,
+                       clutch_locked, gear_ratio
+    tyre             ← drivetrain.wheel_speed_rad_s, body.speed_m_s (as vehicle_speed_m_s)
+                     → tyre_force_n, tyre_torque_nm, slip_ratio
+    body             ← tyre.tyre_force_n, road.gradient_rad → position_m, speed_m_s
+    road             ← body.position_m → gradient_rad, road_x_m, road_y_m, road_z_m
+
+Every dependency is a declared port (the original tyre did not declare vehicle speed).
+"""
+
+from __future__ import annotations
+
+from eco_sim.framework.block import SourceBlock
+from eco_sim.framework.diagram import DiagramBuilder
+from eco_sim.models.brake import BrakeBlock
+from eco_sim.models.clutch_transmission import ClutchTransmissionBlock
+from eco_sim.models.controller import VehicleControllerBlock
+from eco_sim.models.engine import EngineMapBlock, FuelIntegratorBlock
+from eco_sim.models.road import Road, RoadBlock
+from eco_sim.models.tyre import SteadySlipTyreBlock, TransientSlipTyreBlock
+from eco_sim.models.vehicle_dynamics import VehicleDynamicsBlock
+
+DRIVER_PORTS = ("throttle_demand", "brake_pedal", "gear", "clutch_override", "clutch_demand")
+
+
+class DriverInputBlock(SourceBlock):
+    """The driver's commands, set from outside the solver and held (an input block, §6.2.2).
+
+    ====================  ====  ====================================================
+    port                  unit  meaning
+    ====================  ====  ====================================================
+    out throttle_demand     -   α_in, 0..1
+    out brake_pedal         -   β, 0..1
+    out gear                -   gear index (0 = neutral)
+    out clutch_override     -   1.0: clutch_demand replaces the launch controller
+    out clutch_demand       -   γ demanded by the driver, 0 down .. 1 up
+    ====================  ====  ====================================================
+
+    State: a tuple of the five values in port order, set with ``ctx.set_source_state``.
+    """
+
+    output_ports = DRIVER_PORTS
+
+    def __init__(self, name: str, throttle_demand=0.0, brake_pedal=0.0, gear=0, clutch_override=0.0,
+                 clutch_demand=0.0):
+        super().__init__(name)
+        self._initial = (float(throttle_demand), float(brake_pedal), float(gear),
+                         float(clutch_override), float(clutch_demand))
+
+    def initial_state(self):
+        return self._initial
+
+    def output(self, t_s, x):
+        return tuple(x)
+
+
+def build_vehicle_diagram(params, road: Road, driver_source_block: SourceBlock, engine_map,
+                          tyre_model: str | None = None, builder: DiagramBuilder | None = None):
+    """Wire figure 4. Returns the built :class:`~eco_sim.framework.diagram.Diagram`.
+
+    ``params``: :class:`~eco_sim.models.parameters.VehicleParams`; ``driver_source_block``: a source
+    with the ports of :data:`DRIVER_PORTS` (e.g. :class:`DriverInputBlock`); ``engine_map``: an
+    :class:`~eco_sim.models.engine_map.EngineMap`; ``tyre_model``: "transient" or "steady"
+    (default: ``params.tyre.model``). Pass a ``builder`` to add sinks or more blocks before it is
+    built; then the diagram is built here all the same.
+    """
+    missing = [p for p in DRIVER_PORTS if p not in driver_source_block.output_ports]
+    if missing:
+        raise ValueError(f"driver block '{driver_source_block.name}' lacks output port(s): "
+                         + ", ".join(missing))
+    b = builder or DiagramBuilder()
+    b.add(driver_source_block)
+    d = driver_source_block.name
+    b.add(VehicleControllerBlock("controller", params.controller, params.gearbox.initial_gear))
+    b.add(EngineMapBlock("engine", engine_map))
+    b.add(FuelIntegratorBlock("fuel", params.engine.fuel_density_kg_l))
+    b.add(BrakeBlock("brake", params.brake.peak_torque_nm))
+    r = params.tyre.radius_m
+    b.add(ClutchTransmissionBlock("drivetrain", params.engine, params.wheel, params.clutch,
+                                  params.gearbox, params.body.initial_speed_m_s / r))
+    model = tyre_model or params.tyre.model
+    if model == "steady":
+        b.add(SteadySlipTyreBlock("tyre", params.tyre, params.tyre_normal_force_n))
+    elif model == "transient":
+        b.add(TransientSlipTyreBlock("tyre", params.tyre, params.tyre_normal_force_n))
+    else:
+        raise ValueError(f"tyre model must be 'transient' or 'steady', got {model!r}")
+    b.add(VehicleDynamicsBlock("body", params.body))
+    b.add(RoadBlock("road", road))
+
+    for port in ("throttle_demand", "clutch_override", "clutch_demand"):
+        b.connect(f"{d}.{port}", f"controller.{port}")
+    b.connect(f"{d}.gear", "controller.gear")
+    b.connect(f"{d}.gear", "drivetrain.gear")
+    b.connect(f"{d}.brake_pedal", "brake.brake_pedal")
+    b.connect("drivetrain.clutch_plate_speed_rad_s", "controller.clutch_plate_speed_rad_s")
+    b.connect("drivetrain.engine_speed_rad_s", "engine.engine_speed_rad_s")
+    b.connect("controller.throttle", "engine.throttle")
+    b.connect("engine.fuel_rate_kg_s", "fuel.fuel_rate_kg_s")
+    b.connect("engine.engine_torque_nm", "drivetrain.engine_torque_nm")
+    b.connect("tyre.tyre_torque_nm", "drivetrain.wheel_torque_nm")
+    b.connect("controller.clutch_pedal", "drivetrain.clutch_pedal")
+    b.connect("brake.brake_torque_capacity_nm", "drivetrain.brake_torque_capacity_nm")
+    b.connect("drivetrain.wheel_speed_rad_s", "tyre.wheel_speed_rad_s")
+    b.connect("body.speed_m_s", "tyre.vehicle_speed_m_s")
+    b.connect("tyre.tyre_force_n", "body.tyre_force_n")
+    b.connect("road.gradient_rad", "body.gradient_rad")
+    b.connect("body.position_m", "road.position_m")
+    return b.build()
