@@ -41,6 +41,7 @@ import difflib
 import enum
 import json
 import math
+import os
 import re
 import types
 import typing
@@ -434,7 +435,7 @@ def _unknown_key_error(cls: type, key: Any, value: Any, loc: _Loc, path: str) ->
 
 def _resolve_path(value: str, loc: _Loc) -> Path:
     p = Path(value)
-    return p if p.is_absolute() else loc.base_dir / p
+    return p if p.is_absolute() else Path(os.path.normpath(loc.base_dir / p))
 
 
 def _load_reference(cls: type, value: str, loc: _Loc, path: str) -> tuple[Any, _Loc]:

@@ -1,0 +1,5 @@
+# The Table 3 vehicle with the short gear set of Table 2 (base x 1.2), for the §8.4 gear-set test.
+# Everything else as in eco_academy_table3.yaml.
+extends: eco_academy_table3.yaml
+# [G] overall ratios of gears 1..5, Table 2 "Short".
+gearbox: ../gearsets/short.yaml
