@@ -88,7 +88,12 @@ class Simulator:
         self.substep_ns = step_ns // substeps
         self.event_tolerance_ns = max(1, int(event_tolerance_ns))
         d = diagram
-        self._dynamic = [(w.index, w.block, w.inputs, w.outputs) for w in d.dynamic_wirings]
+        # Per dynamic block: what its sub-step needs, decided once (a block that keeps the default
+        # update_mode, has no witnesses or no continuous state skips that part of the work).
+        self._dynamic = [(w.index, w.block, w.inputs,
+                          type(w.block).update_mode is not DynamicBlock.update_mode,
+                          bool(w.block.witnesses), len(w.block.state_names) > 0)
+                         for w in d.dynamic_wirings]
         self._dynamic_out = [(w.index, w.block, w.outputs) for w in d.dynamic_wirings
                              if not w.block.direct_feedthrough]
         self._sources = [(w.index, w.block, w.outputs) for w in d.source_wirings]
@@ -153,15 +158,19 @@ class Simulator:
     def _substep(self, ctx: Context) -> None:
         t0 = ctx.time_ns
         h = self.substep_ns
+        h_s = h * 1e-9
         sig, states, modes = ctx.signals, ctx.states, ctx.modes
-        held = [tuple([sig[i] for i in ins]) for _, _, ins, _ in self._dynamic]
+        held = [tuple([sig[i] for i in ins]) for _, _, ins, _, _, _ in self._dynamic]
         t0_s = t0 * 1e-9
-        for (k, b, _, _), u in zip(self._dynamic, held):
-            mode, x = b.update_mode(t0_s, states[k], u, modes[k])
-            if b.witnesses:
+        for (k, b, _, updates_mode, has_witnesses, has_state), u in zip(self._dynamic, held):
+            x = states[k]
+            mode = modes[k]
+            if updates_mode:
+                mode, x = b.update_mode(t0_s, x, u, mode)
+            if has_witnesses:
                 x, mode = self._integrate_with_events(ctx, b, t0, h, x, u, mode)
-            else:
-                x = rk4_step(b.derivatives, t0_s, x, u, mode, h * 1e-9)
+            elif has_state:
+                x = rk4_step(b.derivatives, t0_s, x, u, mode, h_s)
             if not math.isfinite(sum(x)):
                 raise SimulationError("state is not finite", time_ns=t0 + h, block=b.name, state=x)
             states[k] = x

@@ -119,4 +119,5 @@ def build_vehicle_diagram(params, road: Road, driver_source_block: SourceBlock, 
     b.connect("tyre.tyre_force_n", "body.tyre_force_n")
     b.connect("road.gradient_rad", "body.gradient_rad")
     b.connect("body.position_m", "road.position_m")
+    b.auto_connect()  # extra inputs of the driver block (e.g. a shift rule's engine speed), by name
     return b.build()

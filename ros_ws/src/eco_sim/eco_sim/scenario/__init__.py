@@ -1,0 +1,1 @@
+"""Scenarios run headless: the scenario's driver blocks and the runner (no ROS)."""
