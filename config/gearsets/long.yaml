@@ -3,3 +3,5 @@
 # G [-]: overall speed ratio omega_t/omega_w of gears 1..5 (12, 8, 5.33, 3.555, 2.37 each / 1.2,
 # written to full double precision).
 gear_ratios: [10.0, 6.666666666666667, 4.441666666666667, 2.9625, 1.975]
+# i_G(0) [-]: gear index at the start of a run, 0 = neutral; a scenario's `initial.gear` replaces it.
+initial_gear: 0

@@ -4,8 +4,8 @@ name: braked on a 10 % slope
 description: >
   Table 3 vehicle in neutral on a 10 % grade, full brake for 20 s, then released for 5 s.
 
-vehicle: ../vehicles/eco_academy_table3.yaml
-road: ../roads/slope_10pct.yaml
+vehicle: ../vehicles/eco_academy_table3.yaml   # Table 3 vehicle, base gears
+road: ../roads/slope_10pct.yaml                # straight 10 % uphill grade
 
 initial:
   speed_m_s: 0.0              # xdot(0): at rest
@@ -20,5 +20,5 @@ output_decimation: 10         # write every 10th step
 inputs:
   throttle: 0.0               # alpha_in: constant 0
   brake:                      # beta: full brake, released at 20 s
-    points: [[0.0, 1.0], [20.0, 0.0]]
+    points: [[0.0, 1.0], [20.0, 0.0]]   # [time_s, beta]: 1 from 0 s, 0 from 20 s
   gear: 0                     # i_G: neutral throughout

@@ -6,7 +6,7 @@ description: >
   3000 rev/min, throttle off at 40 s and full brake from 45 s until the car stands still.
 
 vehicle: ../vehicles/eco_academy_table3.yaml     # file reference, relative to this file
-road: ../roads/flat.yaml
+road: ../roads/flat.yaml                      # straight and level, 20 km
 
 initial:
   speed_m_s: 0.0              # xdot(0): at rest
@@ -22,13 +22,13 @@ output_decimation: 10         # write every 10th step (100 Hz)
 
 inputs:
   throttle:                   # alpha_in [-]: demand to the vehicle controller
-    interpolation: linear
-    points: [[0.0, 0.0], [1.0, 0.5], [40.0, 0.5], [41.0, 0.0]]
+    interpolation: linear     # ramps between the breakpoints
+    points: [[0.0, 0.0], [1.0, 0.5], [40.0, 0.5], [41.0, 0.0]]   # [time_s, alpha_in]
   brake:                      # beta [-]: brake pedal, held between breakpoints
-    points: [[0.0, 0.0], [45.0, 1.0]]
+    points: [[0.0, 0.0], [45.0, 1.0]]   # [time_s, beta]: off, then full brake from 45 s
   clutch: null                # gamma: null = the vehicle controller drives the clutch
   shift:                      # automatic shift rule instead of a gear schedule
     up_rpm: 3000.0            # next gear at or above 3000 rev/min
     down_rpm: 1200.0          # gear below at or below 1200 rev/min
-    min_gear: 1
-    max_gear: 5
+    min_gear: 1               # lowest gear used (the pull-away gear)
+    max_gear: 5               # highest gear used (top gear of the base set)

@@ -23,10 +23,13 @@ wheel:
 tyre:
   # [r] rolling radius of the driven wheels (orig. 0.2 m).
   radius_m: 0.2
-  # [B, C, D, E] Magic Formula stiffness, shape, peak and curvature factors (eq 8; §5.4).
+  # [B] Magic Formula stiffness factor (eq 8; §5.4 gives B = 10).
   magic_formula_b: 10.0
+  # [C] Magic Formula shape factor (eq 8; §5.4: 1.9).
   magic_formula_c: 1.9
+  # [D] Magic Formula peak factor, the peak friction coefficient (eq 8; §5.4: 1).
   magic_formula_d: 1.0
+  # [E] Magic Formula curvature factor (eq 8; §5.4: 0.97).
   magic_formula_e: 0.97
   # [F_z/(m g)] share of the weight on the driven tyres (orig. m g/2; the report says m g).
   normal_force_weight_share: 0.5
@@ -39,7 +42,7 @@ tyre:
   # [v_low] vehicle speed at which that damping has faded out (not in the report).
   low_speed_damping_fade_m_s: 6.0
   # [tau_d] time constant of the slip-velocity filter of the damping term (not in the report).
-  damping_filter_time_s: 0.001
+  damping_filter_time_s: 0.004
   # slip model: 'transient' (relaxation length, default) or 'steady' (the report's eq 9).
   model: transient
 
