@@ -163,7 +163,7 @@ class TyreParams(_Checked):
     low_speed_damping_fade_m_s: float = _p(6.0, "m/s", "v_low",
                                            "speed at which the low-speed damping has faded to zero",
                                            min=0.0, min_exclusive=True)
-    damping_filter_time_s: float = _p(0.001, "s", "tau_d",
+    damping_filter_time_s: float = _p(0.004, "s", "tau_d",
                                       "time constant of the slip-velocity filter of the damping term",
                                       min=0.0, min_exclusive=True)
     model: str = _p("transient", "choice", "-",
