@@ -446,3 +446,11 @@ def test_unsupported_annotation_is_a_programming_error():
 
     with pytest.raises(TypeError, match="not supported by the config loader"):
         parse(Odd, {"s": [1]})
+
+
+def test_overrides_as_a_mapping_of_parsed_values():
+    out = apply_overrides(GOOD_CAR, {"tyre.radius_m": 0.4, "gears.initial_gear": 2}, Car)
+    assert parse(Car, out).gears.initial_gear == 2
+    with pytest.raises(ConfigError, match=r"override tyre\.width_m=0\.4: field 'tyre\.width_m': got "
+                                          r"0\.4, expected one of the keys of Tyre"):
+        apply_overrides(GOOD_CAR, {"tyre.width_m": 0.4}, Car)

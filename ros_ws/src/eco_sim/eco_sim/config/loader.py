@@ -54,7 +54,10 @@ import yaml
 from eco_sim.errors import ConfigError
 
 __all__ = [
+    "EXTENDS",
     "InvalidField",
+    "describe",
+    "parse_scalar",
     "load",
     "load_yaml",
     "parse",
@@ -336,7 +339,10 @@ def _shown(value: Any) -> Any:
 
 
 def _fmt_num(x: float) -> str:
-    return repr(x) if not isinstance(x, float) or not x.is_integer() else repr(int(x)) if abs(x) < 1e15 else repr(x)
+    """``0`` rather than ``0.0`` for whole bounds, so a message reads "> 0"."""
+    if isinstance(x, float) and x.is_integer() and abs(x) < 1e15:
+        return repr(int(x))
+    return repr(x)
 
 
 def _range_text(meta: Mapping[str, Any]) -> str:
@@ -549,8 +555,6 @@ def _convert(tp: Any, value: Any, loc: _Loc, path: str, meta: Mapping[str, Any])
             raise ConfigError(loc.label(), path, _shown(value), describe(tp, meta))
         args = typing.get_args(tp)
         if origin is tuple and args and (len(args) != 2 or args[1] is not Ellipsis):
-            if args == ((),):   # tuple[()]
-                args = ()
             if len(value) != len(args):
                 raise ConfigError(loc.label(), path, _shown(value),
                                   describe(tp, meta) + f", got {len(value)} items")
@@ -859,7 +863,6 @@ def apply_overrides(mapping: Mapping[str, Any], overrides: Sequence[str] | Mappi
     root = _sourced(mapping, getattr(mapping, "file", "<data>"),
                     getattr(mapping, "base_dir", Path(".")))
     base = Path(base_dir) if base_dir is not None else Path(".")
-    items = overrides.items() if isinstance(overrides, Mapping) else [None] * len(overrides)
     if not isinstance(overrides, Mapping):
         parsed = []
         for text in overrides:
@@ -869,7 +872,7 @@ def apply_overrides(mapping: Mapping[str, Any], overrides: Sequence[str] | Mappi
             dotted, _, raw = text.partition("=")
             parsed.append((dotted.strip(), parse_scalar(raw, item_label, dotted.strip()), item_label))
     else:
-        parsed = [(k, v, label or f"override {k}={v!r}") for k, v in items]
+        parsed = [(k, v, label or f"override {k}={v!r}") for k, v in overrides.items()]
     for dotted, value, item_label in parsed:
         if not dotted:
             raise ConfigError(item_label, "(key)", dotted, "a non-empty key path before '='")
