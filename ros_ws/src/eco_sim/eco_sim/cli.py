@@ -1,0 +1,110 @@
+"""``eco-sim``: the command line of Eco Sim.
+
+Sub-commands::
+
+    eco-sim run SCENARIO.yaml [--csv OUT.csv] [--set key=value ...] [--tyre steady|transient]
+    eco-sim validate --out DIR        # every §8 validation test, PNG figures and summary.md
+    eco-sim sim --config ... [...]    # the ROS 2 simulator (all components in one process)
+
+``run`` is headless (no ROS): it loads the scenario (a bad file is an error naming file, field,
+value and what was expected), runs it, optionally writes every signal per output step to CSV, and
+prints a summary. ``--set`` overrides any scenario or vehicle parameter by dotted path, e.g.
+``--set vehicle.body.mass_kg=1200 --set step_s=0.002``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+from eco_sim.errors import EcoSimError
+from eco_sim.fuel_economy import l_per_100km, mpg_us
+
+
+def _progress_bar(total_steps: int, enabled: bool):
+    """A rich progress bar on a terminal; None elsewhere (CI logs stay clean)."""
+    if not enabled:
+        return None, None
+    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+    bar = Progress(TextColumn("simulating"), BarColumn(), TextColumn("{task.percentage:>3.0f} %"),
+                   TimeRemainingColumn(), transient=True)
+    task = bar.add_task("run", total=total_steps)
+    return bar, (lambda done, total: bar.update(task, completed=done))
+
+
+def cmd_run(args) -> int:
+    from eco_sim.config.scenario import load_scenario
+    from eco_sim.scenario.runner import run_scenario
+
+    scenario = load_scenario(args.scenario, args.set or ())
+    bar, progress = _progress_bar(scenario.step_count, sys.stderr.isatty() and not args.quiet)
+    start = time.perf_counter()
+    if bar is not None:
+        with bar:
+            result = run_scenario(scenario, tyre_model=args.tyre, progress=progress)
+    else:
+        result = run_scenario(scenario, tyre_model=args.tyre)
+    wall_s = time.perf_counter() - start
+    if args.csv:
+        result.write_csv(args.csv)
+    distance_m = result.final("body.position_m") - result.rows[0][
+        result.signal_names.index("body.position_m")]
+    fuel_l = result.final("fuel.fuel_used_l")
+    sim_s = scenario.duration_ns * 1e-9
+    print(f"scenario      {scenario.name or args.scenario}")
+    print(f"simulated     {sim_s:.3f} s in {scenario.step_count} steps of "
+          f"{scenario.step_ns * 1e-6:g} ms ({wall_s:.2f} s wall, {sim_s / wall_s:.0f}x real time)")
+    print(f"distance      {distance_m:.1f} m, final speed {result.final('body.speed_m_s') * 3.6:.1f} km/h")
+    print(f"fuel          {fuel_l:.4f} L, {l_per_100km(fuel_l, distance_m):.2f} L/100 km, "
+          f"{mpg_us(fuel_l, distance_m):.1f} mpg (US)")
+    print(f"clutch events {len(result.events)}")
+    if args.csv:
+        print(f"csv           {args.csv} ({len(result.rows)} rows x {len(result.signal_names) + 2} columns)")
+    return 0
+
+
+def cmd_validate(args) -> int:
+    from eco_sim.validation import cli_main
+
+    return cli_main(["--out", args.out])
+
+
+def cmd_sim(args, rest) -> int:
+    from eco_sim.executor.cli import sim_main
+
+    return sim_main(rest)
+
+
+def main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = argparse.ArgumentParser(prog="eco-sim", description="Eco Sim vehicle simulator")
+    sub = parser.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="run a scenario headless (no ROS)")
+    run.add_argument("scenario", help="scenario YAML file (config/scenarios/...)")
+    run.add_argument("--csv", help="write every signal per output step to this CSV file")
+    run.add_argument("--set", action="append", metavar="KEY=VALUE",
+                     help="override a scenario or vehicle parameter (dotted path); repeatable")
+    run.add_argument("--tyre", choices=("transient", "steady"),
+                     help="tyre slip model (default: the vehicle's; steady = report eq 9)")
+    run.add_argument("--quiet", action="store_true", help="no progress bar")
+    val = sub.add_parser("validate", help="run the report's §8 validation tests, write figures")
+    val.add_argument("--out", required=True, help="output folder for PNG figures and summary.md")
+    sub.add_parser("sim", help="run the ROS 2 simulator (see eco-sim sim --help)", add_help=False)
+
+    if argv and argv[0] == "sim":
+        return cmd_sim(None, argv[1:])
+    args = parser.parse_args(argv)
+    try:
+        return {"run": cmd_run, "validate": cmd_validate}[args.command](args)
+    except EcoSimError as e:
+        print(f"eco-sim: error: {e}", file=sys.stderr)
+        return 2
+    except (FileNotFoundError, IsADirectoryError) as e:
+        print(f"eco-sim: error: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
