@@ -23,6 +23,8 @@ setup(
             # DDS round trip of eco_msgs/PedalDemand (the foundation's smoke run).
             "roundtrip = eco_sim.roundtrip:main",
             "eco-sim-roundtrip = eco_sim.roundtrip:main",
+            # The simulator's command line: run / validate / sim.
+            "eco-sim = eco_sim.cli:main",
         ],
     },
 )
