@@ -207,6 +207,11 @@ if [[ ! -f "$WS/install/setup.bash" || "$(cat "$STAMP_DIR/build" 2>/dev/null || 
         export COLCON_LOG_PATH="$ROOT/$WS/log"
         export CMAKE_BUILD_PARALLEL_LEVEL="${CMAKE_BUILD_PARALLEL_LEVEL:-$(nproc 2>/dev/null || echo 2)}"
         export PYTHONDONTWRITEBYTECODE=1
+        # colcon's "ament" prefix-path extension expects every AMENT_PREFIX_PATH entry to be a
+        # colcon/ament install (with local_setup.*) and warns about the venv prefix, which is
+        # not one. CMake finds the venv's packages through CMAKE_PREFIX_PATH/AMENT_PREFIX_PATH
+        # regardless; env.sh, not install/setup.bash, puts the venv in front.
+        export COLCON_EXTENSION_BLOCKLIST="colcon_core.prefix_path.ament${COLCON_EXTENSION_BLOCKLIST:+:$COLCON_EXTENSION_BLOCKLIST}"
         "$VENV/bin/colcon" build \
             --symlink-install \
             --base-paths "$WS/src" \
