@@ -42,7 +42,7 @@ def test_idle_speed_is_the_free_engine_fixed_point(run, source_cls, seed_map):
     t_e = seed_map.torque_nm_at(78.54, 0.0)
     omega_star = t_e / engine.viscous_friction_nm_s_rad
     assert omega_star == pytest.approx(78.54, abs=5e-3)
-    de, dw = dt.derivatives(0.0, (omega_star, 0.0), (t_e, 0.0, 0.0, 0.0, 0.0), (False, 0, False))
+    de, dw = dt.derivatives(0.0, (omega_star, 0.0), (t_e, 0.0, 0.0, 0.0, 0.0), dt.initial_mode())
     assert de == pytest.approx(0.0, abs=1e-12) and dw == 0.0
 
     src = source_cls("src", ("throttle", "wheel_torque_nm", "clutch_pedal", "gear",

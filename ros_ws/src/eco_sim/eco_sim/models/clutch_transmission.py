@@ -15,10 +15,15 @@ Locked (eq 5, written in ω_w; ω_e = G ω_w, I_eff = I_w + G² I_e)::
 
 T_w is the tyre load torque r F_w; T_b the brake torque at the wheel (below).
 
-Mode ``(locked, gear, wheel_held)``:
+Mode :class:`DrivetrainMode` ``(locked, gear, wheel_held, slip_sign, wheel_sign)``. The signs of
+the two Coulomb frictions (clutch: sign(ω_e − ω_t); brake: sign(ω_w)) are part of the mode, fixed
+over a step, so that RK4 integrates a smooth right-hand side (a sign evaluated per RK4 stage near
+a crossing makes the stages average into a spurious sliding state that never crosses). Each sign
+changes only at a located crossing or at a step start:
 
-* **lock** — a witness on ω_e − ω_t locates the crossing within the step; the handler locks if
-  |T_ex| ≤ γ T_cl,max (fig 7) and sets ω_e = G ω_w exactly, else the clutch keeps slipping;
+* **lock** — a witness on slip_sign·(ω_e − ω_t) locates the crossing within the step; the handler
+  locks if |T_ex| ≤ γ T_cl,max (fig 7) and sets ω_e = G ω_w exactly, else the clutch keeps slipping
+  the other way (slip_sign = sign T_ex);
 * **unlock** — at each step start (:meth:`update_mode`) if |T_ex| > γ T_cl,max;
 * **gear** — the ``gear`` input rounded to an index 0..N (0 = neutral: no connection, T_cl = 0).
   On a change the clutch unlocks and both speeds stay continuous (the original set
@@ -37,11 +42,23 @@ state-space block every step as well). No direct feedthrough: outputs come from 
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 from eco_sim.framework.block import DynamicBlock, Witness
 
 
 def sign(v: float) -> float:
     return 1.0 if v > 0.0 else (-1.0 if v < 0.0 else 0.0)
+
+
+class DrivetrainMode(NamedTuple):
+    """Discrete state of :class:`ClutchTransmissionBlock`."""
+
+    locked: bool
+    gear: int            # 0 = neutral
+    wheel_held: bool     # the brake holds the wheel at rest (stiction)
+    slip_sign: float     # sign(ω_e − ω_t) while slipping, fixed over a step (0 locked/neutral)
+    wheel_sign: float    # sign(ω_w) while the wheel turns, fixed over a step (0 held)
 
 
 def clutch_torque_nm(engine_speed_rad_s: float, plate_speed_rad_s: float, clutch_pedal: float,
@@ -91,8 +108,7 @@ class ClutchTransmissionBlock(DynamicBlock):
     out gear_ratio                    -    G of the engaged gear (0 in neutral)
     ==============================  =====  ==================================================
 
-    States: ``engine_speed_rad_s``, ``wheel_speed_rad_s`` (rad/s).
-    Mode: ``(locked: bool, gear: int, wheel_held: bool)``.
+    States: ``engine_speed_rad_s``, ``wheel_speed_rad_s`` (rad/s). Mode: :class:`DrivetrainMode`.
     """
 
     input_ports = ("engine_torque_nm", "wheel_torque_nm", "clutch_pedal", "gear",
@@ -116,10 +132,10 @@ class ClutchTransmissionBlock(DynamicBlock):
         self.initial_wheel_speed_rad_s = float(initial_wheel_speed_rad_s)
         self._inv_i_eff = tuple(1.0 / (self.i_w + g * g * self.i_e) for g in self.ratios)
         self.witnesses = (
-            Witness("clutch_plates_match", self._plate_slip, self._on_plates_match, "both",
-                    lambda mode: not mode[0] and mode[1] != 0),
-            Witness("wheel_stops", self._wheel_speed, self._on_wheel_stop, "both",
-                    lambda mode: not mode[2]),
+            Witness("clutch_plates_match", self._plate_slip, self._on_plates_match, "falling",
+                    lambda mode: not mode[0] and mode[1] != 0 and mode[3] != 0.0),
+            Witness("wheel_stops", self._wheel_speed, self._on_wheel_stop, "falling",
+                    lambda mode: not mode[2] and mode[4] != 0.0),
         )
 
     # -- helpers ---------------------------------------------------------------------------
@@ -127,122 +143,124 @@ class ClutchTransmissionBlock(DynamicBlock):
         g = int(round(gear_input))
         return 0 if g < 0 else (self.max_gear if g > self.max_gear else g)
 
-    def _gamma(self, u) -> float:
-        g = u[2]
-        return 0.0 if g <= 0.0 else (1.0 if g >= 1.0 else g)
-
     def clutch_capacity_nm(self, u) -> float:
-        return self._gamma(u) * self.clutch_peak_nm
+        g = u[2]
+        return (0.0 if g <= 0.0 else (1.0 if g >= 1.0 else g)) * self.clutch_peak_nm
 
-    def _brake_torque(self, wheel_speed, required, capacity):
-        """Coulomb brake: opposes rotation; at ω_w = 0 it balances up to its capacity."""
-        if wheel_speed > 0.0:
-            return capacity
-        if wheel_speed < 0.0:
-            return -capacity
-        return capacity if required > capacity else (-capacity if required < -capacity else required)
+    def _slip_clutch_torque(self, u, slip_sign) -> float:
+        return slip_sign * self.clutch_capacity_nm(u)
 
-    def required_brake_torque_nm(self, x, u, locked: bool, gear: int) -> float:
+    def required_brake_torque_nm(self, x, u, locked: bool, gear: int, slip_sign: float) -> float:
         """T_req: the wheel-side torque that the brake must react to hold ω_w = 0."""
-        g = self.ratios[gear]
         if gear == 0:
             return -u[1]
+        g = self.ratios[gear]
         if locked:
             return g * u[0] - u[1]
-        t_cl = clutch_torque_nm(x[0], 0.0, u[2], self.clutch_peak_nm)
-        return g * t_cl - u[1]
+        return g * self._slip_clutch_torque(u, slip_sign) - u[1]
 
-    def exerted_torque_nm(self, x, u, mode) -> float:
-        """T_ex (eq 7) in the locked mode; T_e itself when the brake holds the drivetrain."""
-        locked, gear, held = mode
+    def exerted_torque_nm(self, x, u, gear: int, held: bool, wheel_sign: float) -> float:
+        """T_ex (eq 7) if locked; T_e itself when the brake holds the locked drivetrain."""
         if held:
             return u[0]
         g = self.ratios[gear]
-        t_b = self._brake_torque(x[1], g * u[0] - u[1], u[4])
-        return exerted_torque_nm(x[0], u[0], u[1] + t_b, g, self.i_e, self.b_e, self.i_w, self.b_w)
+        return exerted_torque_nm(x[0], u[0], u[1] + wheel_sign * u[4], g, self.i_e, self.b_e,
+                                 self.i_w, self.b_w)
 
     # -- DynamicBlock ----------------------------------------------------------------------
     def initial_state(self):
         return (self.initial_engine_speed_rad_s, self.initial_wheel_speed_rad_s)
 
     def initial_mode(self):
-        return (False, self.initial_gear, False)
+        gear = self.initial_gear
+        d = self.initial_engine_speed_rad_s - self.ratios[gear] * self.initial_wheel_speed_rad_s
+        return DrivetrainMode(False, gear, False, sign(d) if gear else 0.0,
+                              sign(self.initial_wheel_speed_rad_s))
 
     def derivatives(self, t_s, x, u, mode):
-        locked, gear, held = mode
+        locked, gear, held, slip_sign, wheel_sign = mode
         g = self.ratios[gear]
         w_e, w_w = x
-        t_e, t_w = u[0], u[1]
+        t_e = u[0]
+        load = u[1] + wheel_sign * u[4]          # tyre load plus Coulomb brake
         if locked:
             if held:
                 return (0.0, 0.0)
-            t_b = self._brake_torque(w_w, g * t_e - t_w, u[4])
-            a_w = (g * t_e - (g * g * self.b_e + self.b_w) * w_w - t_w - t_b) * self._inv_i_eff[gear]
+            a_w = (g * t_e - (g * g * self.b_e + self.b_w) * w_w - load) * self._inv_i_eff[gear]
             return (g * a_w, a_w)
-        if gear:
-            gamma = u[2]
-            gamma = 0.0 if gamma <= 0.0 else (1.0 if gamma >= 1.0 else gamma)
-            d = w_e - g * w_w
-            t_cl = gamma * self.clutch_peak_nm * (1.0 if d > 0.0 else (-1.0 if d < 0.0 else 0.0))
-        else:
-            t_cl = 0.0
+        t_cl = slip_sign * self.clutch_capacity_nm(u) if gear else 0.0
         a_e = (t_e - self.b_e * w_e - t_cl) / self.i_e
         if held:
             return (a_e, 0.0)
-        t_b = self._brake_torque(w_w, g * t_cl - t_w, u[4])
-        return (a_e, (g * t_cl - self.b_w * w_w - t_w - t_b) / self.i_w)
+        return (a_e, (g * t_cl - self.b_w * w_w - load) / self.i_w)
 
     def output(self, t_s, x, u, mode):
-        locked, gear, _ = mode
-        g = self.ratios[gear]
-        return (x[0], g * x[1], x[1], 1.0 if locked else 0.0, g)
+        g = self.ratios[mode[1]]
+        return (x[0], g * x[1], x[1], 1.0 if mode[0] else 0.0, g)
+
+    def _slip_direction(self, x, u, gear, held, wheel_sign) -> float:
+        d = x[0] - self.ratios[gear] * x[1]
+        if d != 0.0:
+            return sign(d)
+        return sign(self.exerted_torque_nm(x, u, gear, held, wheel_sign))
 
     def update_mode(self, t_s, x, u, mode):
-        locked, gear, held = mode
+        locked, gear, held, slip_sign, wheel_sign = mode
         new_gear = self.gear_index(u[3])
         if new_gear != gear:
             gear = new_gear
             locked = False
         capacity = self.clutch_capacity_nm(u)
+        if not held:
+            wheel_sign = sign(x[1]) if x[1] != 0.0 else wheel_sign
         if locked:
-            if abs(self.exerted_torque_nm(x, u, (True, gear, held))) > capacity:
+            if abs(self.exerted_torque_nm(x, u, gear, held, wheel_sign)) > capacity:
                 locked = False
         elif gear and x[0] == self.ratios[gear] * x[1]:
-            if abs(self.exerted_torque_nm(x, u, (True, gear, held))) <= capacity:
+            if abs(self.exerted_torque_nm(x, u, gear, held, wheel_sign)) <= capacity:
                 locked = True
+        slip_sign = 0.0 if (locked or not gear) else self._slip_direction(x, u, gear, held, wheel_sign)
         brake_capacity = u[4]
         if held:
-            if abs(self.required_brake_torque_nm(x, u, locked, gear)) > brake_capacity:
+            if abs(self.required_brake_torque_nm(x, u, locked, gear, slip_sign)) > brake_capacity:
                 held = False
-        elif x[1] == 0.0 and brake_capacity > 0.0:
-            if abs(self.required_brake_torque_nm(x, u, locked, gear)) <= brake_capacity:
+                wheel_sign = sign(self.required_brake_torque_nm(x, u, locked, gear, slip_sign))
+        elif x[1] == 0.0:
+            t_req = self.required_brake_torque_nm(x, u, locked, gear, slip_sign)
+            if brake_capacity > 0.0 and abs(t_req) <= brake_capacity:
                 held = True
+            else:
+                wheel_sign = sign(t_req)
+        if held:
+            wheel_sign = 0.0
         if locked and held:
             x = (0.0, 0.0)
         elif locked:
             x = (self.ratios[gear] * x[1], x[1])
-        return (locked, gear, held), x
+        return DrivetrainMode(locked, gear, held, slip_sign, wheel_sign), x
 
     # -- witnesses -------------------------------------------------------------------------
     def _plate_slip(self, t_s, x, u, mode):
-        return x[0] - self.ratios[mode[1]] * x[1]
+        return mode[3] * (x[0] - self.ratios[mode[1]] * x[1])
 
     def _on_plates_match(self, t_s, x, u, mode):
-        _, gear, held = mode
+        _, gear, held, _, wheel_sign = mode
         x = (self.ratios[gear] * x[1], x[1])
-        if abs(self.exerted_torque_nm(x, u, (True, gear, held))) <= self.clutch_capacity_nm(u):
+        t_ex = self.exerted_torque_nm(x, u, gear, held, wheel_sign)
+        if abs(t_ex) <= self.clutch_capacity_nm(u):
             if held:
                 x = (0.0, 0.0)
-            return (True, gear, held), x
-        return mode, x
+            return DrivetrainMode(True, gear, held, 0.0, wheel_sign), x
+        return DrivetrainMode(False, gear, held, sign(t_ex), wheel_sign), x
 
     def _wheel_speed(self, t_s, x, u, mode):
-        return x[1]
+        return mode[4] * x[1]
 
     def _on_wheel_stop(self, t_s, x, u, mode):
-        locked, gear, _ = mode
+        locked, gear, _, slip_sign, _ = mode
         x = (0.0 if locked else x[0], 0.0)
+        t_req = self.required_brake_torque_nm(x, u, locked, gear, slip_sign)
         capacity = u[4]
-        if capacity > 0.0 and abs(self.required_brake_torque_nm(x, u, locked, gear)) <= capacity:
-            return (locked, gear, True), x
-        return mode, x
+        if capacity > 0.0 and abs(t_req) <= capacity:
+            return DrivetrainMode(locked, gear, True, slip_sign, 0.0), x
+        return DrivetrainMode(locked, gear, False, slip_sign, sign(t_req)), x
