@@ -5,7 +5,6 @@ import math
 import pytest
 
 from eco_sim.models.engine import EngineMapBlock, FuelIntegratorBlock
-from eco_sim.models.engine_map import EngineMap
 from eco_sim.models.clutch_transmission import ClutchTransmissionBlock
 from eco_sim.models.parameters import ClutchParams, EngineParams, GearboxParams, WheelParams
 

@@ -134,7 +134,8 @@ def test_gear_change_keeps_wheel_speed_continuous(seed_map):
 
 
 def test_steady_tyre_model_runs_at_speed(seed_map):
-    """The report's eq 9 tyre, kept for comparison: at speed it agrees with the transient tyre."""
+    """The report's eq 9 tyre, kept for comparison: at 15 m/s (above its 1.4 m/s stability bound at
+    1 ms) it agrees with the transient tyre."""
     params = VehicleParams()
 
     def cruise(t):
@@ -144,6 +145,6 @@ def test_steady_tyre_model_runs_at_speed(seed_map):
     body = replace(params.body, initial_speed_m_s=15.0)
     eng = replace(params.engine, initial_speed_rad_s=15.0 / 0.2 * 5.33)
     p = replace(params, body=body, engine=eng)
-    _, steady = drive(seed_map, cruise, 5.0, 0.1, params=p, tyre="steady")
+    _, steady = drive(seed_map, cruise, 5.0, 1, params=p, tyre="steady")
     _, transient = drive(seed_map, cruise, 5.0, 1, params=p)
     assert steady[-1][1] == pytest.approx(transient[-1][1], rel=2e-3)

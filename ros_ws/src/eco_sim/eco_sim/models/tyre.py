@@ -35,13 +35,21 @@ zero at v_low:
     τ_d dF_d/dt = c_low · max(0, 1 − |ẋ|/v_low) · (r ω_w − ẋ) − F_d
     F_w = clamp(F_z · MF(k) + F_d, ±F_z D)
 
-F_d is a state (the slip velocity reaches it through a lag τ_d of one millisecond), so the block
-has no direct feedthrough and the diagram stays free of algebraic loops; the total force is
-clamped to the friction limit. The deflection is capped at |k| ≤ 1 (the tyre slides beyond it),
-so a wheel spinning at rest does not wind up an unbounded deflection. With the defaults
-(σ = 0.3 m, c_low = 4 kN s/m, v_low = 6 m/s) the wheel-on-tyre mode with the clutch open is
-damped at ζ ≈ 0.4 and the coupling factor h·c_low·(r²/I_w + 1/m) is ≈ 0.08 at 1 ms. See the
-tests (tests/models/test_tyre.py, test_vehicle.py) for the 1, 5 and 10 ms checks and their limits.
+F_d is a state (the slip velocity reaches it through a lag τ_d = 4 ms), so the block has no
+direct feedthrough and the diagram stays free of algebraic loops; τ_d ≥ h/2.78 keeps the block's
+own RK4 stable up to an 11 ms sub-step. The total force is clamped to the friction limit, and the
+deflection is capped at |k| ≤ 1 (the tyre slides beyond it), so a wheel spinning at rest does not
+wind up an unbounded deflection.
+
+With the defaults (σ = 0.3 m, c_low = 4 kN s/m, v_low = 6 m/s) the wheel-on-tyre mode with the
+clutch open is damped at ζ ≈ 0.4 and the coupling factor h·c_low·(r²/I_w + 1/m) is ≈ 0.08 at a
+1 ms sub-step. Checked in tests/models/test_vehicle.py: a braked car on a 10 % slope settles within
+a few millimetres and then stays exactly still at 1, 5 and 10 ms; braking to rest is free of
+chatter at 1 and 5 ms; at a 10 ms *sub-step* the open-clutch wheel on the tyre is beyond the
+explicit-coupling limit (it chatters), so 10 ms output steps need sub-steps of 5 ms or less
+(``Simulator(..., substeps=...)``); pull-aways with shifts agree with the 1 ms run within 0.2 % up
+to 10 ms. The steady (eq 9) block is for runs at speed: with a feedthrough it is stable while
+|ẋ| > h·F_z B C D·(r²/I + 1/m)/2 (1.4 m/s at 1 ms with the clutch open), never near standstill.
 """
 
 from __future__ import annotations
