@@ -22,6 +22,10 @@ without feedthrough receives ``u = None`` to make that explicit), then function 
 then sinks.
 
 Everything is deterministic: the same diagram, context and inputs give bit-identical results.
+
+For speed the simulator writes this algorithm out once per diagram as straight-line Python, with
+every signal index filled in (``Simulator.source`` shows it), instead of looping over the blocks
+at every sub-step; it performs the same operations in the same order, at about half the cost.
 """
 
 from __future__ import annotations
@@ -87,19 +91,16 @@ class Simulator:
         self.substeps = substeps
         self.substep_ns = step_ns // substeps
         self.event_tolerance_ns = max(1, int(event_tolerance_ns))
-        d = diagram
-        # Per dynamic block: what its sub-step needs, decided once (a block that keeps the default
-        # update_mode, has no witnesses or no continuous state skips that part of the work).
-        self._dynamic = [(w.index, w.block, w.inputs,
-                          type(w.block).update_mode is not DynamicBlock.update_mode,
-                          bool(w.block.witnesses), len(w.block.state_names) > 0)
-                         for w in d.dynamic_wirings]
-        self._dynamic_out = [(w.index, w.block, w.outputs) for w in d.dynamic_wirings
-                             if not w.block.direct_feedthrough]
-        self._sources = [(w.index, w.block, w.outputs) for w in d.source_wirings]
-        self._sorted = [(w.index, w.block, w.inputs, w.outputs,
-                         isinstance(w.block, DynamicBlock)) for w in d.sorted_wirings]
-        self._sinks = [(w.index, w.block, w.inputs) for w in d.sink_wirings]
+        self.source = _generate_source(diagram)
+        namespace = {"rk4_step": rk4_step, "isfinite": math.isfinite, "sim": self,
+                     "SimulationError": SimulationError,
+                     "H_NS": self.substep_ns, "H_S": self.substep_ns * 1e-9}
+        for w in diagram.wirings:
+            namespace[f"B{w.index}"] = w.block
+        exec(compile(self.source, f"<eco_sim step of {len(diagram.blocks)} blocks>", "exec"),
+             namespace)
+        self._write_outputs = namespace["write_outputs"]
+        self._substep = namespace["substep"]
 
     # -- initialisation (§6.3) ---------------------------------------------------------------
     def create_context(self, t0_ns: int = 0) -> Context:
@@ -121,24 +122,6 @@ class Simulator:
         fresh = self.create_context(t0_ns)
         ctx.__dict__.update(fresh.__dict__)
 
-    def _write_outputs(self, ctx: Context) -> None:
-        """Outputs at ctx.time_ns, once every state is there (the tail of §6.4, and §6.3)."""
-        t_s = ctx.time_ns * 1e-9
-        sig, states, modes = ctx.signals, ctx.states, ctx.modes
-        for k, b, outs in self._dynamic_out:
-            for i, v in zip(outs, b.output(t_s, states[k], None, modes[k])):
-                sig[i] = v
-        for k, b, outs in self._sources:
-            for i, v in zip(outs, b.output(t_s, states[k])):
-                sig[i] = v
-        for k, b, ins, outs, dynamic in self._sorted:
-            u = tuple([sig[i] for i in ins])
-            y = b.output(t_s, states[k], u, modes[k]) if dynamic else b.output(u)
-            for i, v in zip(outs, y):
-                sig[i] = v
-        for k, b, ins in self._sinks:
-            states[k] = b.update(t_s, states[k], tuple([sig[i] for i in ins]))
-
     # -- update (§6.4) -----------------------------------------------------------------------
     def advance(self, ctx: Context, n_steps: int = 1) -> None:
         """Advance ``ctx`` by ``n_steps`` whole steps."""
@@ -154,29 +137,6 @@ class Simulator:
             raise ValueError(f"cannot advance from {ctx.time_ns} ns to {time_ns} ns "
                              f"with a {self.step_ns} ns step")
         self.advance(ctx, delta // self.step_ns)
-
-    def _substep(self, ctx: Context) -> None:
-        t0 = ctx.time_ns
-        h = self.substep_ns
-        h_s = h * 1e-9
-        sig, states, modes = ctx.signals, ctx.states, ctx.modes
-        held = [tuple([sig[i] for i in ins]) for _, _, ins, _, _, _ in self._dynamic]
-        t0_s = t0 * 1e-9
-        for (k, b, _, updates_mode, has_witnesses, has_state), u in zip(self._dynamic, held):
-            x = states[k]
-            mode = modes[k]
-            if updates_mode:
-                mode, x = b.update_mode(t0_s, x, u, mode)
-            if has_witnesses:
-                x, mode = self._integrate_with_events(ctx, b, t0, h, x, u, mode)
-            elif has_state:
-                x = rk4_step(b.derivatives, t0_s, x, u, mode, h_s)
-            if not math.isfinite(sum(x)):
-                raise SimulationError("state is not finite", time_ns=t0 + h, block=b.name, state=x)
-            states[k] = x
-            modes[k] = mode
-        ctx.time_ns = t0 + h
-        self._write_outputs(ctx)
 
     def _integrate_with_events(self, ctx, b, t_ns, h_ns, x, u, mode):
         f = b.derivatives
@@ -216,3 +176,64 @@ class Simulator:
                 return x, mode
         raise SimulationError(f"more than {_MAX_EVENTS_PER_SUBSTEP} events in one sub-step "
                               "(chattering witness?)", time_ns=t_ns, block=b.name, state=x)
+
+
+def _generate_source(diagram) -> str:
+    """Python source of ``substep(ctx)`` and ``write_outputs(ctx)`` for one diagram.
+
+    The update algorithm of the module docstring, unrolled over the diagram's blocks with every
+    signal index written in: the same operations in the same order as a loop over the blocks would
+    do, without the loop's per-block bookkeeping (which cost more than the physics). Read it as
+    ``Simulator(...).source``; block ``k`` of ``diagram.blocks`` is ``Bk``.
+    """
+    def u_of(ins):
+        return "(" + "".join(f"sig[{i}], " for i in ins) + ")"
+
+    def store(outs, call):
+        if not outs:
+            return [f"    {call}"]
+        return ["    " + "".join(f"sig[{i}], " for i in outs) + f"= {call}"]
+
+    out = ["def write_outputs(ctx):",
+           "    t_s = ctx.time_ns * 1e-9",
+           "    sig = ctx.signals; st = ctx.states; md = ctx.modes"]
+    for w in diagram.dynamic_wirings:
+        if not w.block.direct_feedthrough and w.outputs:
+            out += store(w.outputs, f"B{w.index}.output(t_s, st[{w.index}], None, md[{w.index}])")
+    for w in diagram.source_wirings:
+        out += store(w.outputs, f"B{w.index}.output(t_s, st[{w.index}])")
+    for w in diagram.sorted_wirings:
+        if isinstance(w.block, DynamicBlock):
+            call = f"B{w.index}.output(t_s, st[{w.index}], {u_of(w.inputs)}, md[{w.index}])"
+        else:
+            call = f"B{w.index}.output({u_of(w.inputs)})"
+        out += store(w.outputs, call)
+    for w in diagram.sink_wirings:
+        out.append(f"    st[{w.index}] = B{w.index}.update(t_s, st[{w.index}], {u_of(w.inputs)})")
+
+    out += ["", "", "def substep(ctx):",
+            "    t0 = ctx.time_ns",
+            "    t0_s = t0 * 1e-9",
+            "    sig = ctx.signals; st = ctx.states; md = ctx.modes",
+            "    # inputs of every dynamic block, read before any state moves (zero-order hold)"]
+    for w in diagram.dynamic_wirings:
+        out.append(f"    u{w.index} = {u_of(w.inputs)}")
+    for w in diagram.dynamic_wirings:
+        b, k = w.block, w.index
+        n = len(b.state_names)
+        out.append(f"    # {b.name}: {type(b).__name__}")
+        out.append(f"    x = st[{k}]; m = md[{k}]")
+        if type(b).update_mode is not DynamicBlock.update_mode:
+            out.append(f"    m, x = B{k}.update_mode(t0_s, x, u{k}, m)")
+        if b.witnesses:
+            out.append(f"    x, m = sim._integrate_with_events(ctx, B{k}, t0, H_NS, x, u{k}, m)")
+        elif n:
+            out.append(f"    x = rk4_step(B{k}.derivatives, t0_s, x, u{k}, m, H_S)")
+        if n:
+            total = " + ".join(f"x[{i}]" for i in range(n))
+            out.append(f"    if not isfinite({total}):")
+            out.append(f"        raise SimulationError('state is not finite', time_ns=t0 + H_NS, "
+                       f"block=B{k}.name, state=x)")
+        out.append(f"    st[{k}] = x; md[{k}] = m")
+    out += ["    ctx.time_ns = t0 + H_NS", "    write_outputs(ctx)", ""]
+    return "\n".join(out)
