@@ -117,9 +117,17 @@ class ClutchTransmissionBlock(DynamicBlock):
                     "clutch_locked", "gear_ratio")
     state_names = ("engine_speed_rad_s", "wheel_speed_rad_s")
 
-    def __init__(self, name: str, engine, wheel, clutch, gearbox, initial_wheel_speed_rad_s=0.0):
-        """Parameters: Engine-, Wheel-, Clutch- and GearboxParams (eco_sim.models.parameters)."""
+    def __init__(self, name: str, engine, wheel, clutch, gearbox, initial_wheel_speed_rad_s=0.0,
+                 initial_locked: bool = False):
+        """Parameters: Engine-, Wheel-, Clutch- and GearboxParams (eco_sim.models.parameters).
+
+        ``initial_locked`` starts with the clutch locked (needs a gear); the engine speed is then
+        G ω_w(0) whatever ``engine.initial_speed_rad_s`` says.
+        """
         super().__init__(name)
+        if initial_locked and not gearbox.initial_gear:
+            raise ValueError("a clutch locked at the start needs a gear (initial gear is neutral)")
+        self.initial_locked = bool(initial_locked)
         self.i_e = engine.inertia_kg_m2
         self.b_e = engine.viscous_friction_nm_s_rad
         self.i_w = wheel.inertia_kg_m2
@@ -169,10 +177,15 @@ class ClutchTransmissionBlock(DynamicBlock):
 
     # -- DynamicBlock ----------------------------------------------------------------------
     def initial_state(self):
+        if self.initial_locked:
+            w_w = self.initial_wheel_speed_rad_s
+            return (self.ratios[self.initial_gear] * w_w, w_w)
         return (self.initial_engine_speed_rad_s, self.initial_wheel_speed_rad_s)
 
     def initial_mode(self):
         gear = self.initial_gear
+        if self.initial_locked:
+            return DrivetrainMode(True, gear, False, 0.0, sign(self.initial_wheel_speed_rad_s))
         d = self.initial_engine_speed_rad_s - self.ratios[gear] * self.initial_wheel_speed_rad_s
         return DrivetrainMode(False, gear, False, sign(d) if gear else 0.0,
                               sign(self.initial_wheel_speed_rad_s))

@@ -68,14 +68,17 @@ class DriverInputBlock(SourceBlock):
 
 
 def build_vehicle_diagram(params, road: Road, driver_source_block: SourceBlock, engine_map,
-                          tyre_model: str | None = None, builder: DiagramBuilder | None = None):
+                          tyre_model: str | None = None, builder: DiagramBuilder | None = None,
+                          initial_wheel_speed_rad_s: float | None = None,
+                          initial_clutch_locked: bool = False):
     """Wire figure 4. Returns the built :class:`~eco_sim.framework.diagram.Diagram`.
 
     ``params``: :class:`~eco_sim.models.parameters.VehicleParams`; ``driver_source_block``: a source
     with the ports of :data:`DRIVER_PORTS` (e.g. :class:`DriverInputBlock`); ``engine_map``: an
     :class:`~eco_sim.models.engine_map.EngineMap`; ``tyre_model``: "transient" or "steady"
     (default: ``params.tyre.model``). Pass a ``builder`` to add sinks or more blocks before it is
-    built; then the diagram is built here all the same.
+    built; then the diagram is built here all the same. ``initial_wheel_speed_rad_s`` (default:
+    rolling without slip, ẋ(0)/r) and ``initial_clutch_locked`` set the drivetrain's start.
     """
     missing = [p for p in DRIVER_PORTS if p not in driver_source_block.output_ports]
     if missing:
@@ -90,7 +93,10 @@ def build_vehicle_diagram(params, road: Road, driver_source_block: SourceBlock, 
     b.add(BrakeBlock("brake", params.brake.peak_torque_nm))
     r = params.tyre.radius_m
     b.add(ClutchTransmissionBlock("drivetrain", params.engine, params.wheel, params.clutch,
-                                  params.gearbox, params.body.initial_speed_m_s / r))
+                                  params.gearbox,
+                                  params.body.initial_speed_m_s / r
+                                  if initial_wheel_speed_rad_s is None else initial_wheel_speed_rad_s,
+                                  initial_locked=initial_clutch_locked))
     model = tyre_model or params.tyre.model
     if model == "steady":
         b.add(SteadySlipTyreBlock("tyre", params.tyre, params.tyre_normal_force_n))

@@ -45,8 +45,11 @@ def build_simulation(scenario: Scenario, driver=None, tyre_model: str | None = N
     vehicle = scenario.vehicle
     engine_map = EngineMap.from_json(vehicle.engine.map_file)
     road = Road.from_params(scenario.road, source="scenario road")
+    initial = scenario.initial
     diagram = build_vehicle_diagram(vehicle, road, driver or scenario_driver(scenario),
-                                    engine_map, tyre_model=tyre_model, builder=builder)
+                                    engine_map, tyre_model=tyre_model, builder=builder,
+                                    initial_wheel_speed_rad_s=initial.wheel_speed_rad_s,
+                                    initial_clutch_locked=initial.clutch_locked)
     sim = Simulator(diagram, step_ns=scenario.step_ns, substeps=scenario.substeps)
     return sim, sim.create_context()
 
