@@ -23,6 +23,10 @@ setup(
             # DDS round trip of eco_msgs/PedalDemand (the foundation's smoke run).
             "roundtrip = eco_sim.roundtrip:main",
             "eco-sim-roundtrip = eco_sim.roundtrip:main",
+            # All components on the deterministic executor (eco_sim.executor.cli).
+            "sim = eco_sim.executor.cli:main",
+            # Prints a drive's summary from /dashboard over DDS (a separate process).
+            "dashboard_summary = eco_sim.nodes.dashboard_summary:main",
             # The simulator's command line: run / validate / sim.
             "eco-sim = eco_sim.cli:main",
         ],

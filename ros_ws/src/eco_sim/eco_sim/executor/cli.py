@@ -1,0 +1,196 @@
+"""``eco-sim sim`` / ``ros2 run eco_sim sim``: every component in one process on one sim clock.
+
+::
+
+    sim --config config/ros/eco_sim.yaml [--scenario config/scenarios/pull_away_flat.yaml]
+        [--realtime [FACTOR]] [--duration S] [--lockstep] [--external-driver] [--paused]
+        [--publish-period S] [--summary out.json] [--digest] [--ros-args ...]
+
+``--config``: a ROS params YAML (node sections ``eco_sim``, ``engine``, ``drivetrain``, ``wheel``,
+``vehicle``, ``controller``, ``road``), passed to rclpy as ``--params-file``; relative paths in it
+(``engine.map_file``) are relative to its folder.
+
+``--scenario``: the scenario's vehicle, road, initial state, step and duration are used — the very
+values its headless run (``eco_sim.scenario.runner.run_scenario``) uses — and they override the
+component parameters of ``--config`` (so the ROS run equals the headless run to the last bit). The
+scenario's own schedule driver drives, unless ``--external-driver`` or ``--lockstep``: then the
+pedals come from ``/driver/pedal_demand``. Without ``--scenario`` the vehicle and road are the
+params file's and the driver is external.
+
+``--realtime [FACTOR]``: pace at FACTOR sim seconds per wall second (default 1). ``--duration``:
+sim seconds to run (default: the scenario's, else ``duration_s``; 0 = until Ctrl-C).
+``--lockstep``: wait for an external controller each control period. ``--paused``: start paused.
+``--summary PATH``: write the final step, every signal and the counters as JSON; with ``--digest``
+also SHA-256 digests of every published message (the determinism tests use this).
+
+Exit status: 0 when the run ends (duration reached or Ctrl-C), 2 on a configuration error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+import rclpy
+from rclpy.parameter import Parameter
+
+from eco_sim.errors import EcoSimError
+from eco_sim.executor.executor import DeterministicExecutor, Digest
+from eco_sim.executor.settings import SimSettings, declare_settings
+from eco_sim.models.parameters import RoadParams, VehicleParams
+from eco_sim.models.vehicle import DriverInputBlock
+
+SIM_NODE = "eco_sim"
+
+
+def component_classes():
+    from eco_sim.nodes.controller import ControllerNode
+    from eco_sim.nodes.drivetrain import DrivetrainNode
+    from eco_sim.nodes.engine import EngineNode
+    from eco_sim.nodes.road import RoadNode
+    from eco_sim.nodes.vehicle import VehicleNode
+    from eco_sim.nodes.wheel import WheelNode
+    return (EngineNode, DrivetrainNode, WheelNode, VehicleNode, ControllerNode, RoadNode)
+
+
+def parse_args(argv):
+    p = argparse.ArgumentParser(prog="sim", description="Eco Sim: all components on one "
+                                "deterministic executor with a fixed sim clock.")
+    p.add_argument("--config", required=True, help="ROS params YAML (config/ros/*.yaml)")
+    p.add_argument("--scenario", help="scenario YAML (config/scenarios/*.yaml)")
+    p.add_argument("--realtime", nargs="?", const=1.0, type=float, metavar="FACTOR",
+                   help="pace at FACTOR x real time (default 1)")
+    p.add_argument("--duration", type=float, metavar="S", help="sim seconds to run (0: forever)")
+    p.add_argument("--lockstep", action="store_true", help="lockstep with an external controller")
+    p.add_argument("--external-driver", action="store_true",
+                   help="with --scenario: pedals from /driver/pedal_demand, not the schedules")
+    p.add_argument("--paused", action="store_true", help="start paused")
+    p.add_argument("--publish-period", type=float, metavar="S",
+                   help="DDS publication period in sim seconds (0: every step)")
+    p.add_argument("--lockstep-timeout", type=float, metavar="S")
+    p.add_argument("--miss-policy", choices=("hold", "brake"))
+    p.add_argument("--summary", metavar="PATH", help="write the final state as JSON")
+    p.add_argument("--digest", action="store_true", help="digest every published message")
+    p.add_argument("--digest-messages", action="store_true",
+                   help="also keep one hash per message in the summary")
+    return p.parse_args(argv)
+
+
+def _overrides(sections: dict) -> list[Parameter]:
+    out = []
+    for section, obj in sections.items():
+        import dataclasses
+        for f in dataclasses.fields(obj):
+            if not (f.init and "unit" in f.metadata):
+                continue
+            v = getattr(obj, f.name)
+            if isinstance(v, tuple):
+                v = [float(x) for x in v]
+            if f.metadata["unit"] == "path":
+                v = os.path.abspath(v)
+            out.append(Parameter(f"{section}.{f.name}", value=v))
+    return out
+
+
+def sim_main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    ros_args = []
+    if "--ros-args" in argv:
+        i = argv.index("--ros-args")
+        argv, ros_args = argv[:i], argv[i + 1:]
+    args = parse_args(argv)
+    if not os.path.isfile(args.config):
+        print(f"sim: --config {args.config}: no such file", file=sys.stderr)
+        return 2
+    scenario = None
+    if args.scenario:
+        from eco_sim.config.scenario import load_scenario
+        try:
+            scenario = load_scenario(args.scenario)
+        except EcoSimError as e:
+            print(f"sim: {e}", file=sys.stderr)
+            return 2
+    external = scenario is None or args.external_driver or args.lockstep
+    rclpy.init(args=["sim", "--ros-args", "--params-file", args.config] + ros_args)
+    nodes = []
+    try:
+        node = rclpy.create_node(SIM_NODE)
+        nodes.append(node)
+        declare_settings(node)
+        if scenario is not None:
+            vehicle, road = scenario.vehicle, scenario.road
+        else:
+            vehicle, road = VehicleParams(), RoadParams()
+        defaults = {f: getattr(vehicle, f) for f in
+                    ("engine", "clutch", "gearbox", "wheel", "tyre", "brake", "body", "controller")}
+        defaults["road"] = road
+        components = []
+        for cls in component_classes():
+            mine = {s: defaults[s] for s in cls.sections}
+            over = _overrides(mine) if scenario is not None else None
+            c = cls(defaults, parameter_overrides=over)
+            nodes.append(c)
+            components.append(c)
+        if external:
+            gear = next(c for c in components if "gearbox" in c.sections) \
+                .get_parameter("gearbox.initial_gear").value
+            block = DriverInputBlock("driver", gear=gear)
+        else:
+            from eco_sim.scenario.runner import scenario_driver
+            block = scenario_driver(scenario)
+        from eco_sim.nodes.driver import DriverNode
+        driver = DriverNode(block)
+        nodes.append(driver)
+        overrides = {"publish_period_s": args.publish_period,
+                     "realtime_factor": args.realtime,
+                     "lockstep_timeout_s": args.lockstep_timeout,
+                     "lockstep_miss_policy": args.miss_policy}
+        if args.lockstep:
+            overrides["lockstep"] = True
+        if args.paused:
+            overrides["start_paused"] = True
+        if args.duration is not None:
+            overrides["duration_s"] = args.duration
+        elif scenario is not None:
+            overrides["duration_s"] = scenario.duration_s
+        try:
+            settings = SimSettings.from_node(
+                node, step_ns=scenario.step_ns if scenario else None,
+                substeps=scenario.substeps if scenario else None, **overrides)
+        except ValueError as e:
+            print(f"sim: {args.config}: {e}", file=sys.stderr)
+            return 2
+        digest = Digest(keep_messages=args.digest_messages) if (args.digest or
+                                                                args.digest_messages) else None
+        try:
+            ex = DeterministicExecutor(node, components + [driver], driver, settings,
+                                       base_dir=os.path.dirname(os.path.abspath(args.config)),
+                                       external=external, digest=digest)
+        except (EcoSimError, ValueError) as e:
+            print(f"sim: {args.config}: {e}", file=sys.stderr)
+            return 2
+        node.get_logger().info(
+            f"running {scenario.name if scenario else 'params-file vehicle'}: step "
+            f"{settings.step_ns} ns, publish every {settings.publish_every} steps, "
+            f"{ex.mode_name()}, driver {'external (/driver/pedal_demand)' if external else 'scenario'}")
+        try:
+            ex.run(settings.duration_ns)
+        except KeyboardInterrupt:
+            pass
+        if args.summary:
+            ex.write_summary(args.summary)
+        return 0
+    finally:
+        for n in reversed(nodes):
+            n.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+
+
+def main() -> None:
+    sys.exit(sim_main())
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,240 @@
+"""Component nodes: one rclpy Node per report subsystem, a thin adapter over core blocks.
+
+A :class:`Component` declares, and does nothing else:
+
+* its **ROS parameters**, one per field of the vehicle parameter dataclasses it owns (``sections``),
+  named by the dotted vehicle path (``engine.inertia_kg_m2``, as ``--set`` and the vehicle YAML
+  spell it), with a descriptor: the unit and report symbol in the description, and a
+  ``FloatingPointRange`` / ``IntegerRange`` from the dataclass ``min``/``max`` metadata so rclpy
+  rejects a value out of range. Strict bounds (a mass > 0) and array items are checked by an
+  on-set callback from the same metadata. Values are read when the diagram is built (at start and
+  on ``/eco_sim/reset``);
+* the **core blocks** it contributes (:meth:`Component.blocks`), built from the assembled
+  :class:`~eco_sim.models.parameters.VehicleParams`;
+* its **inputs**: for each block input port, the topic and message field that carries it
+  (``{"engine.throttle": ("/controller/state", "throttle")}``), and ``internal`` connections
+  between its own blocks;
+* its **outputs** (:class:`TopicOutput`): topic name, message type, and which message field carries
+  which signal (``"block.port"``, an output of one of its blocks, or one of its block inputs, which
+  then echoes the signal that feeds it), with an optional scale (``fuel_rate_g_s`` = 1000 ×
+  ``engine.fuel_rate_kg_s``).
+
+The deterministic executor (:mod:`eco_sim.executor`) wires one core diagram from these
+declarations, runs it, and at each publication step calls :meth:`Component.publish` with the
+context; the component fills its messages from the signal values and publishes them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping
+
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile, ReliabilityPolicy, HistoryPolicy
+
+INT64_MAX = 2 ** 63 - 1
+
+
+@dataclass(frozen=True)
+class TopicOutput:
+    """One published topic of a component.
+
+    ``fields``: message field (dotted for nested, e.g. ``point.x``) → ``"block.port"`` or
+    ``("block.port", scale)``. ``kinds`` converts a field for its message type: ``"bool"``
+    (signal > 0.5) or ``"int"`` (rounded); default float.
+    """
+
+    topic: str
+    msg_type: type
+    fields: Mapping[str, Any]
+    kinds: Mapping[str, str] = field(default_factory=dict)
+
+    def binding(self, msg_field: str) -> tuple[str, float]:
+        ref = self.fields[msg_field]
+        return (ref, 1.0) if isinstance(ref, str) else (ref[0], float(ref[1]))
+
+
+def publisher_qos(depth: int) -> QoSProfile:
+    """Reliable, keep-last ``depth``: what every Eco Sim state topic uses."""
+    return QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE,
+                      history=HistoryPolicy.KEEP_LAST)
+
+
+def _ros_value(value):
+    if isinstance(value, tuple):
+        return [float(v) for v in value]
+    return value
+
+
+def parameter_descriptor(section: str, f: dataclasses.Field, value) -> ParameterDescriptor:
+    """Descriptor of the ROS parameter for dataclass field ``f`` (STYLE 10)."""
+    meta = f.metadata
+    unit = meta.get("unit", "-")
+    bounds = []
+    if "min" in meta:
+        bounds.append((">" if meta.get("min_exclusive") else ">=") + f" {meta['min']}")
+    if "max" in meta:
+        bounds.append(("<" if meta.get("max_exclusive") else "<=") + f" {meta['max']}")
+    desc = f"{meta.get('doc', f.name)} [{unit}]"
+    if meta.get("symbol") not in (None, "-"):
+        desc += f" (report symbol {meta['symbol']})"
+    if bounds:
+        desc += "; " + ", ".join(bounds)
+    d = ParameterDescriptor(name=f"{section}.{f.name}", description=desc)
+    if unit in ("path", "choice"):
+        d.additional_constraints = ("a file path, relative to the params file's folder"
+                                    if unit == "path" else "a choice; see the description")
+        return d
+    lo, hi = meta.get("min"), meta.get("max")
+    if isinstance(value, bool):
+        return d
+    if isinstance(value, int):
+        if lo is not None or hi is not None:
+            d.integer_range = [IntegerRange(
+                from_value=int(lo) if lo is not None else -INT64_MAX,
+                to_value=int(hi) if hi is not None else INT64_MAX, step=1)]
+    elif isinstance(value, float):
+        if lo is not None or hi is not None:
+            d.floating_point_range = [FloatingPointRange(
+                from_value=float(lo) if lo is not None else -math.inf,
+                to_value=float(hi) if hi is not None else math.inf, step=0.0)]
+    return d
+
+
+def check_field_value(f: dataclasses.Field, value) -> str | None:
+    """Why ``value`` violates the metadata bounds of ``f`` (strict bounds, array items), or None."""
+    meta = f.metadata
+    if meta.get("unit") in ("path", "choice", None):
+        return None
+    items = list(value) if isinstance(value, (list, tuple)) else [value]
+    for i, v in enumerate(items):
+        where = f"{f.name}[{i}]" if isinstance(value, (list, tuple)) else f.name
+        if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v):
+            return f"{where} = {v!r}: expected a finite number [{meta['unit']}]"
+        lo, hi = meta.get("min"), meta.get("max")
+        if lo is not None and (v <= lo if meta.get("min_exclusive") else v < lo):
+            return f"{where} = {v!r}: expected {'>' if meta.get('min_exclusive') else '>='} {lo}"
+        if hi is not None and (v >= hi if meta.get("max_exclusive") else v > hi):
+            return f"{where} = {v!r}: expected {'<' if meta.get('max_exclusive') else '<='} {hi}"
+    return None
+
+
+class Component(Node):
+    """Base of the six subsystem nodes. Subclasses set the class attributes and :meth:`blocks`.
+
+    ``sections``: vehicle parameter section name → dataclass (``{"engine": EngineParams}``);
+    ``defaults``: section → the dataclass instance whose values are the parameters' defaults
+    (normally given by the params YAML or the scenario as overrides).
+    """
+
+    sections: dict[str, type] = {}
+    inputs: dict[str, tuple[str, str]] = {}
+    internal: dict[str, str] = {}          # "block.in" -> "block.out" within the component
+    outputs: tuple[TopicOutput, ...] = ()
+
+    def __init__(self, node_name: str, defaults: Mapping[str, Any], *,
+                 parameter_overrides: list[Parameter] | None = None, qos_depth: int = 100,
+                 context=None):
+        super().__init__(node_name, parameter_overrides=parameter_overrides, context=context)
+        self._fields = {}
+        for section, cls in self.sections.items():
+            for f in dataclasses.fields(cls):
+                if f.init and "unit" in f.metadata:
+                    self._fields[f"{section}.{f.name}"] = f
+        self.add_on_set_parameters_callback(self._check_parameters)
+        for section, cls in self.sections.items():
+            instance = defaults[section]
+            for f in dataclasses.fields(cls):
+                if f.init and "unit" in f.metadata:
+                    value = _ros_value(getattr(instance, f.name))
+                    self.declare_parameter(f"{section}.{f.name}", value,
+                                           parameter_descriptor(section, f, value))
+        qos = publisher_qos(qos_depth)
+        self._publishers = [self.create_publisher(o.msg_type, o.topic, qos) for o in self.outputs]
+        self._messages = [o.msg_type() for o in self.outputs]
+        self._fillers: list[list[tuple]] = []
+
+    # -- parameters ------------------------------------------------------------------------
+    def _check_parameters(self, params: list[Parameter]) -> SetParametersResult:
+        for p in params:
+            f = self._fields.get(p.name)
+            if f is None:
+                continue
+            reason = check_field_value(f, p.value)
+            if reason is not None:
+                return SetParametersResult(successful=False, reason=f"{p.name}: {reason}")
+        return SetParametersResult(successful=True)
+
+    def section_params(self, base_dir=None) -> dict[str, Any]:
+        """The current parameter values as dataclass instances, section by section.
+
+        A ``path`` parameter (``engine.map_file``) relative to ``base_dir`` is made absolute.
+        """
+        import os
+        out = {}
+        for section, cls in self.sections.items():
+            kwargs = {}
+            for f in dataclasses.fields(cls):
+                if not (f.init and "unit" in f.metadata):
+                    continue
+                value = self.get_parameter(f"{section}.{f.name}").value
+                if isinstance(value, (list, tuple)) or type(value).__name__ == "array":
+                    value = tuple(float(v) for v in value)
+                if f.metadata["unit"] == "path" and base_dir is not None \
+                        and not os.path.isabs(value):
+                    value = os.path.normpath(os.path.join(base_dir, value))
+                kwargs[f.name] = value
+            out[section] = cls(**kwargs)
+        return out
+
+    # -- blocks ----------------------------------------------------------------------------
+    def blocks(self, vehicle, road, engine_map) -> list:
+        """The core blocks of this subsystem for ``vehicle`` (VehicleParams)."""
+        raise NotImplementedError
+
+    # -- publication -----------------------------------------------------------------------
+    def bind(self, resolve: Callable[[str], int]) -> None:
+        """Resolve every published field to a signal index (``resolve('block.port')``)."""
+        self._fillers = []
+        for out in self.outputs:
+            fill = []
+            for msg_field in out.fields:
+                ref, scale = out.binding(msg_field)
+                path = msg_field.split(".")
+                fill.append((path, resolve(ref), scale, out.kinds.get(msg_field, "float")))
+            self._fillers.append(fill)
+        self.bind_extra(resolve)
+
+    def bind_extra(self, resolve: Callable[[str], int]) -> None:
+        """Hook: resolve what :meth:`fill_extra` needs."""
+
+    def fill_extra(self, index: int, msg, ctx) -> None:
+        """Hook: fields computed from several signals (forces, accelerations)."""
+
+    def publish(self, ctx, stamp, hook=None) -> None:
+        """Fill and publish every output from ``ctx.signals`` at the context's time and step."""
+        sig = ctx.signals
+        for i, (pub, msg, fill) in enumerate(zip(self._publishers, self._messages, self._fillers)):
+            msg.header.stamp = stamp
+            msg.step = ctx.step
+            for path, idx, scale, kind in fill:
+                v = sig[idx]
+                if kind == "bool":
+                    v = v > 0.5
+                elif kind == "int":
+                    v = int(round(v))
+                elif scale != 1.0:
+                    v = v * scale
+                target = msg
+                for name in path[:-1]:
+                    target = getattr(target, name)
+                setattr(target, path[-1], v)
+            self.fill_extra(i, msg, ctx)
+            pub.publish(msg)
+            if hook is not None:
+                hook(self.outputs[i].topic, msg)
