@@ -19,6 +19,19 @@ setup(
     description="Eco Sim drivers and tools: teleop, scripted drivers, recorder, replay, bag tools.",
     license="Apache-2.0",
     entry_points={
-        "console_scripts": [],
+        # Each tool twice: a dashed console script for the shell (env.sh puts lib/eco_driver on
+        # PATH) and the underscored executable name `ros2 run eco_driver <exe>` uses.
+        "console_scripts": [
+            f"{name}=eco_driver.{target}"
+            for names, target in (
+                (("eco-keyboard", "keyboard_teleop"), "nodes.keyboard_teleop:main"),
+                (("eco-joy", "joy_teleop"), "nodes.joy_teleop:main"),
+                (("eco-scripted-driver", "scripted_driver"), "nodes.scripted_driver:main"),
+                (("eco-cycle-follower", "cycle_follower"), "nodes.cycle_follower:main"),
+                (("eco-record", "recorder"), "nodes.recorder:main"),
+                (("eco-bag", "bag"), "bag.cli:main"),
+            )
+            for name in names
+        ],
     },
 )

@@ -1,0 +1,78 @@
+"""The recorder's logic without ROS: sim time and step of each message, deterministic order.
+
+Messages arrive from DDS in no defined order across topics. :class:`StepOrderedRecorder` files each
+message under its sim step — the ``step`` field of eco_msgs states, else ``stamp // step_ns`` for
+a stamped message or /clock, else the newest step seen — and writes a step's messages only once the
+sim has moved ``lag_steps`` beyond it, sorted by (step, topic, arrival index). Equal sim stamps
+are therefore never reordered on replay, and two recordings of the same run are byte-identical.
+The log time of a message is its header stamp, or for a message without one, the newest /clock
+time (sim clock, never the wall). ``step_ns`` is given, or learnt from the first eco_msgs state
+whose stamp is a whole multiple of its step.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+
+from eco_driver.bag.cdr import stamp_and_step
+from eco_driver.bag.msgdefs import normalize, stamp_layout
+from eco_driver.bag.writer import BagWriter
+
+
+class StepOrderedRecorder:
+    def __init__(self, writer: BagWriter, step_ns: int | None = None, lag_steps: int = 2000):
+        self.writer = writer
+        self.step_ns = step_ns
+        self.lag_steps = lag_steps
+        self._layouts: dict[str, str] = {}
+        self._buffer: dict[int, list] = defaultdict(list)
+        self._arrival = 0
+        self.clock_ns = 0
+        self.max_step = 0
+        self.flushed_through = -1
+        self.late_messages = 0            # arrived for a step already written (written late)
+        self.received = 0
+
+    def add_topic(self, topic: str, type_name: str, offered_qos: str = "") -> None:
+        self.writer.add_topic(topic, type_name, offered_qos)
+        self._layouts[topic] = stamp_layout(normalize(type_name))
+
+    def _step_of_time(self, t_ns: int) -> int:
+        return t_ns // self.step_ns if self.step_ns else self.max_step
+
+    def add(self, topic: str, data: bytes) -> None:
+        """File one serialized message (the topic must have been added)."""
+        layout = self._layouts[topic]
+        t_ns, step = stamp_and_step(data, layout)
+        if step is not None:
+            if self.step_ns is None and step > 0 and t_ns and t_ns % step == 0:
+                self.step_ns = t_ns // step
+        elif t_ns is not None:
+            step = self._step_of_time(t_ns)
+        else:
+            step = self.max_step
+        if layout == "clock" and t_ns is not None:
+            self.clock_ns = max(self.clock_ns, t_ns) if t_ns else 0
+        log_ns = t_ns if t_ns else self.clock_ns
+        if step <= self.flushed_through:
+            self.late_messages += 1
+        self._buffer[step].append((topic, self._arrival, log_ns, data))
+        self._arrival += 1
+        self.received += 1
+        if step > self.max_step:
+            self.max_step = step
+            self.flush(self.max_step - self.lag_steps)
+
+    def flush(self, through_step: int | None = None) -> int:
+        """Write every buffered step ≤ ``through_step`` (all if None); return messages written."""
+        steps = sorted(s for s in self._buffer if through_step is None or s <= through_step)
+        n = 0
+        for s in steps:
+            for topic, _, log_ns, data in sorted(self._buffer.pop(s), key=lambda m: (m[0], m[1])):
+                self.writer.write(topic, data, log_ns, s)
+                n += 1
+            self.flushed_through = max(self.flushed_through, s)
+        return n
+
+    def pending(self) -> int:
+        return sum(len(v) for v in self._buffer.values())

@@ -1,0 +1,200 @@
+"""``eco-record``: record topics to a rosbag2/MCAP bag on the sim clock, in a deterministic order.
+
+    eco-record -o bags/my_drive [TOPIC ...] [-a] [-e REGEX] [-x REGEX] [--compression zstd|lz4|none]
+               [--scenario FILE [--set K=V ...]] [--driver TEXT] [--step-s S] [--lag-s S]
+               [--duration S]
+
+Topic selection: the TOPICs given, or all (``-a``, the default with no TOPIC), filtered by
+``--include``/``-e`` and ``--exclude``/``-x`` regular expressions (Python ``re.search``);
+``/rosout`` and ``/parameter_events`` only when named. New topics are picked up as they appear.
+Subscriptions are raw (serialized bytes as received) and reliable; transient-local if the
+publishers are (e.g. /eco_sim/config). See :mod:`eco_driver.bag.recording` for the order and time
+rules, :mod:`eco_driver.bag.run_config` for the configuration recorded on /eco_record/config.
+
+Ctrl-C or SIGTERM: the signal only sets a flag; the main loop then writes what is buffered,
+finishes the MCAP file and writes metadata.yaml, and exits 0. A bag that exists already or a
+folder that is not writable is an error before anything is subscribed (exit 2).
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import signal
+import sys
+import time
+from pathlib import Path
+
+from eco_driver.bag import BagError
+from eco_driver.bag.recording import StepOrderedRecorder
+from eco_driver.bag.run_config import CONFIG_TOPIC, dump, run_config
+from eco_driver.bag.writer import COMPRESSIONS, BagWriter, check_new_bag_path
+from eco_driver.nodes.params import repo_root
+
+DEFAULT_EXCLUDED = ("/rosout", "/parameter_events")
+
+
+def parse_args(argv):
+    p = argparse.ArgumentParser(prog="eco-record", description=__doc__.split("\n\n")[0])
+    p.add_argument("topics", nargs="*", help="topics to record (default: all)")
+    p.add_argument("-o", "--output", required=True, help="bag folder to create (must not exist)")
+    p.add_argument("-a", "--all", action="store_true", help="record every topic (the default without TOPIC)")
+    p.add_argument("-e", "--include", action="append", default=[], metavar="REGEX",
+                   help="record only topics matching REGEX (repeatable)")
+    p.add_argument("-x", "--exclude", action="append", default=[], metavar="REGEX",
+                   help="do not record topics matching REGEX (repeatable)")
+    p.add_argument("--compression", choices=sorted(COMPRESSIONS), default="zstd", help="MCAP chunk compression")
+    p.add_argument("--chunk-size", type=int, default=1 << 20, help="MCAP chunk size [bytes]")
+    p.add_argument("--scenario", type=Path, help="scenario file of the run (embedded in the bag for verify)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="scenario override given to the sim (recorded with the scenario)")
+    p.add_argument("--driver", default="", help="who drives (free text recorded in the bag)")
+    p.add_argument("--step-s", type=float, help="sim step [s] (default: the scenario's, or learnt from stamps)")
+    p.add_argument("--lag-s", type=float, default=2.0,
+                   help="sim time a step stays buffered for late messages before it is written [s]")
+    p.add_argument("--duration", type=float, help="stop after this much sim time [s]")
+    p.add_argument("--discovery-period", type=float, default=0.2, help="topic discovery period [s, wall]")
+    return p.parse_args(argv)
+
+
+def _selected(topic: str, args) -> bool:
+    if args.topics and topic not in args.topics:
+        return False
+    if not args.topics and topic in DEFAULT_EXCLUDED:
+        return False
+    if args.include and not any(re.search(r, topic) for r in args.include):
+        return False
+    if any(re.search(r, topic) for r in args.exclude):
+        return False
+    return True
+
+
+def main(argv=None) -> int:
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+    from rclpy.serialization import serialize_message
+    from rclpy.signals import SignalHandlerOptions
+    from rclpy.utilities import remove_ros_args
+    from std_msgs.msg import String
+
+    argv = sys.argv[1:] if argv is None else argv
+    args = parse_args(remove_ros_args(["eco-record", *argv])[1:])
+    for r in args.include + args.exclude:
+        try:
+            re.compile(r)
+        except re.error as e:
+            print(f"eco-record: bad regular expression {r!r}: {e}", file=sys.stderr)
+            return 2
+    try:
+        check_new_bag_path(args.output)
+        step_ns = None
+        if args.step_s is not None:
+            step_ns = int(round(args.step_s * 1e9))
+        elif args.scenario is not None:
+            from eco_sim.config.scenario import load_scenario
+            step_ns = load_scenario(args.scenario, args.overrides).step_ns
+        cfg = run_config(repo_root(), args.scenario, args.driver, step_ns,
+                         recorder={"topics": args.topics, "include": args.include, "exclude": args.exclude,
+                                   "compression": args.compression, "lag_s": args.lag_s},
+                         overrides=args.overrides)
+        cfg_text, cfg_hash = dump(cfg)
+        writer = BagWriter(args.output, args.compression, args.chunk_size,
+                           custom_data={"eco_sim.config_sha256": cfg_hash,
+                                        "eco_sim.git_revision": cfg["git"]["revision"],
+                                        "eco_sim.driver": args.driver,
+                                        "eco_sim.step_ns": step_ns})
+    except (BagError, ValueError, OSError) as e:
+        print(f"eco-record: {e}", file=sys.stderr)
+        return 2
+
+    stop = {"signal": None}
+
+    def _request_stop(signum, frame):
+        stop["signal"] = signal.Signals(signum).name
+
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+    signal.signal(signal.SIGINT, _request_stop)
+    signal.signal(signal.SIGTERM, _request_stop)
+    lag_steps = int(args.lag_s * 1e9 // step_ns) if step_ns else 2000
+    rec = StepOrderedRecorder(writer, step_ns=step_ns, lag_steps=max(1, lag_steps))
+    node = Node("eco_recorder")
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    subs = {}
+    status = 0
+    try:
+        writer.add_metadata("eco_sim.config", {"yaml": cfg_text, "sha256": cfg_hash})
+        rec.add_topic(CONFIG_TOPIC, "std_msgs/msg/String")
+        rec.add(CONFIG_TOPIC, serialize_message(String(data=cfg_text)))
+
+        def discover():
+            for topic, types in node.get_topic_names_and_types():
+                if topic in subs or topic == CONFIG_TOPIC or not _selected(topic, args):
+                    continue
+                type_name = types[0]
+                infos = node.get_publishers_info_by_topic(topic)
+                latched = any(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
+                qos = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,
+                                 durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+                try:
+                    msg_type = _import_type(type_name)
+                    rec.add_topic(topic, type_name, "transient_local" if latched else "")
+                except (BagError, ImportError, AttributeError) as e:
+                    node.get_logger().warning(f"not recording {topic}: {e}")
+                    subs[topic] = None
+                    continue
+                subs[topic] = node.create_subscription(msg_type, topic, lambda data, t=topic: rec.add(t, data),
+                                                       qos, raw=True)
+                node.get_logger().info(f"recording {topic} [{type_name}]")
+
+        discover()
+        next_discovery = time.monotonic() + args.discovery_period
+        last_received, idle_since = rec.received, time.monotonic()
+        end_ns = None if args.duration is None else int(args.duration * 1e9)
+        print(f"eco-record: recording to {args.output} (config sha256 {cfg_hash[:12]})", file=sys.stderr, flush=True)
+        while stop["signal"] is None and rclpy.ok():
+            executor.spin_once(timeout_sec=0.05)
+            now = time.monotonic()
+            if now >= next_discovery:
+                discover()
+                next_discovery = now + args.discovery_period
+            if rec.received != last_received:
+                last_received, idle_since = rec.received, now
+            elif now - idle_since > 1.0 and rec.pending():
+                rec.flush(rec.max_step - 1)          # sim paused: write all but the newest step
+            if end_ns is not None and rec.clock_ns >= end_ns:
+                break
+    except OSError as e:
+        print(f"eco-record: writing {args.output} failed: {e}; stopping", file=sys.stderr)
+        status = 1
+    finally:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        try:
+            rec.flush()
+            writer.close()
+        except OSError as e:
+            print(f"eco-record: closing {args.output} failed: {e}", file=sys.stderr)
+            status = 1
+        executor.remove_node(node)
+        node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+        why = f" on {stop['signal']}" if stop["signal"] else ""
+        late = f", {rec.late_messages} arrived late" if rec.late_messages else ""
+        print(f"eco-record: stopped{why}; {writer.message_count} messages on {len(writer.topics)} topics "
+              f"in {args.output}{late}", file=sys.stderr, flush=True)
+    return status
+
+
+def _import_type(type_name: str):
+    import importlib
+
+    pkg, sub, name = type_name.split("/")
+    return getattr(importlib.import_module(f"{pkg}.{sub}"), name)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
