@@ -29,6 +29,8 @@ eco_sim:
     lockstep_period_steps: 20
     # wall-clock wait for a command before a miss [s]
     lockstep_timeout_s: 1.0
+    # wall-clock wait for a controller to connect before the first step of a lockstep run [s]
+    lockstep_startup_timeout_s: 10.0
     # on a lockstep miss: 'hold' the last command or 'brake' (throttle 0, brake 1, gear kept) [-]
     lockstep_miss_policy: hold
     # history depth of every publisher (reliable, keep last) [-]

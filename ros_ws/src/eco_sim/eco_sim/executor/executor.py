@@ -49,6 +49,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.serialization import serialize_message
 from rclpy.task import Future
 
+from eco_sim.executor.canonical import canonical_cdr, type_name
 from eco_sim.executor.wiring import build_component_diagram
 from eco_sim.framework.simulator import Simulator
 from eco_sim.models.engine_map import EngineMap
@@ -63,7 +64,10 @@ MISS_POLICIES = ("hold", "brake")
 
 class Digest:
     """The publish hook: SHA-256 of every published message's CDR bytes, in order, per topic
-    and over all topics (with the topic name), plus the signal rows at publication steps."""
+    and over all topics (with the topic name), plus the signal rows at publication steps.
+
+    The bytes are made canonical first (:mod:`eco_sim.executor.canonical`: zero padding), since
+    the middleware leaves padding uninitialised."""
 
     def __init__(self, keep_messages: bool = False):
         self.total = hashlib.sha256()
@@ -73,7 +77,7 @@ class Digest:
         self.rows: dict[int, list[float]] = {}
 
     def __call__(self, topic: str, msg) -> None:
-        data = serialize_message(msg)
+        data = canonical_cdr(serialize_message(msg), type_name(msg))
         entry = self.topics.get(topic)
         if entry is None:
             entry = self.topics[topic] = [0, hashlib.sha256()]
@@ -339,10 +343,26 @@ class DeterministicExecutor:
             self.spin(min(left, 0.01))
         self._apply(latch.take())
 
+    def _wait_for_controller(self) -> None:
+        """Lockstep start: wait (up to lockstep_startup_timeout_s) until a controller publishes
+        on /driver/pedal_demand and subscribes to /dashboard, so it sees the state of step 0
+        (the topics are volatile: a message sent before a subscriber matched never reaches it)."""
+        deadline = time.monotonic() + self.settings.lockstep_startup_timeout_s
+        dash = self.standard.pubs["/dashboard"]
+        while time.monotonic() < deadline and rclpy.ok(context=self.node.context):
+            if self._sub.get_publisher_count() > 0 and dash.get_subscription_count() > 0:
+                return
+            self.spin(0.05)
+        self.log.warning("lockstep: no controller connected (a publisher on /driver/pedal_demand "
+                         "and a subscriber on /dashboard) within "
+                         f"{self.settings.lockstep_startup_timeout_s:g} s; starting anyway")
+
     def run(self, duration_ns: int | None) -> None:
         """Run to ``duration_ns`` of sim time (None: until shut down)."""
         s = self.settings
         end_step = None if duration_ns is None else duration_ns // s.step_ns
+        if s.lockstep:
+            self._wait_for_controller()
         self.publish_all()
         self.publish_diagnostics()
         pub_every, diag_every, spin_every = s.publish_every, s.diagnostics_every, s.spin_every
@@ -379,6 +399,7 @@ class DeterministicExecutor:
             if self.budget:
                 self.budget -= n
                 if self.budget <= 0:
+                    self.publish_all()      # the state a stepping user asked for
                     self._done_budget("done")
             if k % pub_every == 0:
                 self.publish_all()

@@ -17,6 +17,9 @@ start_paused                          bool    false    start paused (drive with 
 lockstep                              bool    false    wait for an external controller every control period [-]
 lockstep_period_steps                 int     20       control period in steps [-]
 lockstep_timeout_s                    double  1.0      wall-clock wait for a command before a miss [s]
+lockstep_startup_timeout_s            double  10.0     wall-clock wait for a controller to connect (a
+                                                       publisher on /driver/pedal_demand, a subscriber
+                                                       on /dashboard) before step 0 [s]
 lockstep_miss_policy                  string  hold     on a miss: ``hold`` the last command, or ``brake``
                                                        (throttle 0, brake 1, gear kept) [-]
 qos_depth                             int     100      history depth of every publisher (reliable) [-]
@@ -51,6 +54,8 @@ PARAMETERS = {
     "lockstep": (False, "-", "wait for an external controller every control period", None, None),
     "lockstep_period_steps": (20, "-", "control period of the lockstep mode in steps", 1, 10**9),
     "lockstep_timeout_s": (1.0, "s", "wall-clock wait for a command before a miss", 0.0, 3600.0),
+    "lockstep_startup_timeout_s": (10.0, "s", "wall-clock wait for a controller to connect before "
+                                              "the first step of a lockstep run", 0.0, 3600.0),
     "lockstep_miss_policy": ("hold", "-", "on a lockstep miss: 'hold' the last command or "
                                           "'brake' (throttle 0, brake 1, gear kept)", None, None),
     "qos_depth": (100, "-", "history depth of every publisher (reliable, keep last)", 1, 100000),
@@ -106,6 +111,7 @@ class SimSettings:
     lockstep_period_steps: int
     lockstep_timeout_s: float
     lockstep_miss_policy: str
+    lockstep_startup_timeout_s: float
     qos_depth: int
 
     @classmethod
@@ -130,4 +136,5 @@ class SimSettings:
                    lockstep_period_steps=int(p["lockstep_period_steps"]),
                    lockstep_timeout_s=float(p["lockstep_timeout_s"]),
                    lockstep_miss_policy=str(p["lockstep_miss_policy"]),
+                   lockstep_startup_timeout_s=float(p["lockstep_startup_timeout_s"]),
                    qos_depth=int(p["qos_depth"]))

@@ -1,0 +1,108 @@
+"""ROS tests: every simulator runs in a process of its own (real DDS, private domain, bounded waits).
+
+Helpers start ``python -m eco_sim.executor.cli`` and helper nodes from ``tests/ros/helpers`` with
+the source tree on PYTHONPATH; every wait has a timeout, and every process started is stopped in
+``finally``.
+"""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+HERE = Path(__file__).resolve().parent
+CONFIG = REPO / "config" / "ros" / "eco_sim.yaml"
+SHORT = HERE / "scenarios" / "short_pull_away.yaml"
+
+
+def env() -> dict:
+    e = dict(os.environ)
+    paths = [str(REPO / "ros_ws" / "src" / "eco_sim"), str(REPO / "ros_ws" / "src" / "eco_driver"),
+             str(REPO)]
+    e["PYTHONPATH"] = os.pathsep.join(paths + [e.get("PYTHONPATH", "")])
+    e["PYTHONUNBUFFERED"] = "1"
+    return e
+
+
+def start_sim(*args, summary: Path | None = None):
+    cmd = [sys.executable, "-m", "eco_sim.executor.cli", "--config", str(CONFIG), *map(str, args)]
+    if summary is not None:
+        cmd += ["--summary", str(summary)]
+    return subprocess.Popen(cmd, env=env(), cwd=REPO, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+
+
+def start_helper(name: str, *args):
+    cmd = [sys.executable, str(HERE / "helpers" / f"{name}.py"), *map(str, args)]
+    return subprocess.Popen(cmd, env=env(), cwd=REPO, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+
+
+def finish(proc, timeout: float):
+    """Wait for ``proc`` (bounded); kill it if it overruns. Returns (returncode, output)."""
+    try:
+        out, _ = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        out, _ = proc.communicate()
+        pytest.fail(f"process {proc.args} did not finish within {timeout} s:\n{out}")
+    return proc.returncode, out
+
+
+def stop(proc):
+    if proc.poll() is None:
+        proc.terminate()
+        try:
+            proc.communicate(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.communicate()
+
+
+def run_sim(tmp_path: Path, *args, name="run", timeout=60.0) -> dict:
+    summary = tmp_path / f"{name}.json"
+    proc = start_sim(*args, summary=summary)
+    try:
+        code, out = finish(proc, timeout)
+    finally:
+        stop(proc)
+    assert code == 0, out
+    return json.loads(summary.read_text())
+
+
+def headless_rows_sha256(scenario_path, steps) -> tuple[str, dict]:
+    """The headless core run's digest of the signal rows at ``steps`` (as the executor's
+    summary computes it) and its final signals (repr)."""
+    import hashlib
+
+    from eco_sim.config.scenario import load_scenario
+    from eco_sim.scenario.runner import build_simulation
+    sim, ctx = build_simulation(load_scenario(scenario_path))
+    names = sim.diagram.signal_names
+    order = sorted(range(len(names)), key=lambda i: names[i])
+    h = hashlib.sha256()
+    for step in sorted(steps):
+        sim.advance(ctx, step - ctx.step)
+        h.update(repr((step, [ctx.signals[i] for i in order])).encode())
+    return h.hexdigest(), {n: repr(v) for n, v in zip(names, ctx.signals)}
+
+
+def without(topics: dict, *names) -> dict:
+    return {t: v for t, v in topics.items() if t not in names}
+
+
+@pytest.fixture
+def rt():
+    """These helpers (start_sim, run_sim, start_helper, finish, stop, ...) as one namespace."""
+    return sys.modules[__name__]
+
+
+@pytest.fixture(scope="module")
+def idle_run(tmp_path_factory):
+    """One idle run of the short scenario with digests: the reference of the identity tests."""
+    tmp = tmp_path_factory.mktemp("idle")
+    return run_sim(tmp, "--scenario", SHORT, "--digest", name="idle")
