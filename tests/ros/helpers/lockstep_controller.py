@@ -1,0 +1,89 @@
+"""A cruise controller in a process of its own, for the lockstep tests (not part of Eco Sim).
+
+Answers every /dashboard message whose step is a multiple of ``--period`` with a PedalDemand
+stamped with that step: throttle from the speed error to ``--target-m-s``, gear up at 2500 rev/min
+and down at 1000 rev/min (1..5). The command depends only on the message, so two runs get the same
+commands. ``--stop-after-step N``: exit once a state after step N arrives (a controller that dies
+mid-run). ``--bad``: before the good command of some periods, also send a bad one (NaN throttle,
+gear 99, a stale step) and at one period send brake = -0.5 (clamped to the 0 the good run sends).
+"""
+
+import argparse
+import math
+import sys
+import time
+
+import rclpy
+from eco_msgs.msg import Dashboard, PedalDemand
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("--period", type=int, default=20)
+    p.add_argument("--target-m-s", type=float, default=6.0)
+    p.add_argument("--stop-after-step", type=int, default=None)
+    p.add_argument("--bad", action="store_true")
+    p.add_argument("--timeout", type=float, default=50.0)
+    a = p.parse_args()
+    rclpy.init()
+    node = rclpy.create_node("test_lockstep_controller")
+    qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                     history=HistoryPolicy.KEEP_LAST)
+    state = {"gear": 1, "done": False, "answered": 0}
+    pub = None
+
+    def command(step, throttle, brake=0.0, gear=None):
+        m = PedalDemand()
+        m.step = step
+        m.header.stamp.sec, m.header.stamp.nanosec = divmod(step * 1_000_000, 1_000_000_000)
+        m.throttle, m.brake = throttle, brake
+        m.gear = state["gear"] if gear is None else gear
+        pub.publish(m)
+
+    def on_dashboard(d):
+        if d.step % a.period:
+            return
+        if a.stop_after_step is not None and d.step > a.stop_after_step:
+            state["done"] = True
+            return
+        if d.engine_speed_rpm >= 2500.0 and state["gear"] < 5:
+            state["gear"] += 1
+        elif d.engine_speed_rpm <= 1000.0 and state["gear"] > 1 and d.speed_m_s > 1.0:
+            state["gear"] -= 1
+        throttle = min(1.0, max(0.0, 0.3 * (a.target_m_s - d.speed_m_s)))
+        brake = 0.0
+        if a.bad:
+            k = d.step // a.period
+            if k == 5:
+                command(d.step, math.nan)
+            elif k == 10:
+                command(d.step, throttle, gear=99)
+            elif k == 15:
+                command(d.step - a.period - 1, throttle)
+            elif k == 20:
+                brake = -0.5
+        command(d.step, throttle, brake)
+        state["answered"] += 1
+
+    sub = node.create_subscription(Dashboard, "/dashboard", on_dashboard, qos)
+    start = time.monotonic()
+    # Subscribe first and wait until matched, then advertise the command topic: the simulator
+    # starts once it sees both.
+    while sub.get_publisher_count() == 0 and time.monotonic() - start < a.timeout:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    pub = node.create_publisher(PedalDemand, "/driver/pedal_demand", qos)
+    try:
+        while not state["done"] and time.monotonic() - start < a.timeout:
+            rclpy.spin_once(node, timeout_sec=0.05)
+            if state["answered"] and sub.get_publisher_count() == 0:
+                break   # the simulator has gone
+        print(f"answered {state['answered']}")
+    finally:
+        node.destroy_node()
+        rclpy.shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
