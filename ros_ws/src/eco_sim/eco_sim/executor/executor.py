@@ -285,6 +285,7 @@ class DeterministicExecutor:
             return self._fill(response, False, f"reset failed: {e}")
         self._done_budget("reset")
         self.publish_all()
+        self.publish_diagnostics()
         return self._fill(response, True, "reset to step 0")
 
     def _srv_set_rate(self, request, response):
