@@ -33,6 +33,26 @@ from eco_driver.nodes.params import repo_root
 
 DEFAULT_EXCLUDED = ("/rosout", "/parameter_events")
 
+#: The Eco Sim topics (issue 4's documented names and types). The recorder subscribes to the
+#: selected ones at once, before any publisher exists, so a sim started after the recorder is
+#: recorded from its first message; other topics are picked up by discovery.
+KNOWN_TOPICS = {
+    "/clock": "rosgraph_msgs/msg/Clock",
+    "/odom": "nav_msgs/msg/Odometry",
+    "/joint_states": "sensor_msgs/msg/JointState",
+    "/dashboard": "eco_msgs/msg/Dashboard",
+    "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
+    "/engine/state": "eco_msgs/msg/EngineState",
+    "/drivetrain/state": "eco_msgs/msg/DrivetrainState",
+    "/wheel/state": "eco_msgs/msg/WheelState",
+    "/vehicle/state": "eco_msgs/msg/VehicleState",
+    "/road/state": "eco_msgs/msg/RoadState",
+    "/controller/state": "eco_msgs/msg/ControllerState",
+    "/driver/pedal_demand": "eco_msgs/msg/PedalDemand",
+    "/driver/pedal_applied": "eco_msgs/msg/PedalDemand",
+    "/joy": "sensor_msgs/msg/Joy",
+}
+
 
 def parse_args(argv):
     p = argparse.ArgumentParser(prog="eco-record", description=__doc__.split("\n\n")[0])
@@ -129,11 +149,17 @@ def main(argv=None) -> int:
         rec.add_topic(CONFIG_TOPIC, "std_msgs/msg/String")
         rec.add(CONFIG_TOPIC, serialize_message(String(data=cfg_text)))
 
-        def discover():
-            for topic, types in node.get_topic_names_and_types():
+        def discover(initial=False):
+            found = node.get_topic_names_and_types()
+            if initial:
+                found = list(found) + [(t, [ty]) for t, ty in KNOWN_TOPICS.items()]
+            for topic, types in found:
                 if topic in subs or topic == CONFIG_TOPIC or not _selected(topic, args):
                     continue
                 type_name = types[0]
+                if topic in KNOWN_TOPICS and type_name != KNOWN_TOPICS[topic]:
+                    node.get_logger().warning(f"{topic} has type {type_name}, not the documented "
+                                              f"{KNOWN_TOPICS[topic]}; recording it as {type_name}")
                 infos = node.get_publishers_info_by_topic(topic)
                 latched = any(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
                 qos = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,
@@ -149,7 +175,7 @@ def main(argv=None) -> int:
                                                        qos, raw=True)
                 node.get_logger().info(f"recording {topic} [{type_name}]")
 
-        discover()
+        discover(initial=True)
         next_discovery = time.monotonic() + args.discovery_period
         last_received, idle_since = rec.received, time.monotonic()
         end_ns = None if args.duration is None else int(args.duration * 1e9)

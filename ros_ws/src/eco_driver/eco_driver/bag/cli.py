@@ -1,0 +1,217 @@
+"""``eco-bag``: look at, export, plot, replay and verify recorded drives.
+
+    eco-bag info BAG                     topics, counts, duration, configuration, fuel summary
+    eco-bag csv BAG [-o DIR] [--merged] [--topic T ...]   one CSV per topic, or one merged table
+    eco-bag plot BAG -o FILE.png [--trace CYCLE.csv]      speed (+trace), rpm, gear, pedals, fuel, efficiency
+    eco-bag play BAG [--rate R] [--start S] [--loop] [--topic T ...]   republish with /clock
+    eco-bag verify BAG                   re-simulate from the bag's configuration and applied pedals
+
+Exit status: 0 on success (verify: identical), 1 when verify finds a difference or the bag is
+damaged, 2 on a usage error or a bag that cannot be read at all.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import sys
+from pathlib import Path
+
+from eco_driver.bag import BagError
+from eco_driver.bag.reader import config_of, decoder, flatten, read_bag
+
+NS_PER_S = 1_000_000_000
+
+
+def _fmt_duration(ns: int) -> str:
+    return f"{ns / NS_PER_S:.3f} s"
+
+
+def cmd_info(args) -> int:
+    c = read_bag(args.bag)
+    print(f"bag:       {c.path}")
+    print(f"file:      {c.mcap_path.name} ({c.mcap_path.stat().st_size} bytes)"
+          f"{'' if c.complete else '  [INCOMPLETE]'}")
+    times = [m[1] for m in c.messages]
+    steps = [m[2] for m in c.messages]
+    if times:
+        print(f"sim time:  {min(times) / NS_PER_S:.3f} .. {max(times) / NS_PER_S:.3f} s "
+              f"(duration {_fmt_duration(max(times) - min(times))}), steps {min(steps)} .. {max(steps)}")
+    print(f"messages:  {len(c.messages)}")
+    counts = c.counts()
+    width = max([len(t) for t in counts] + [5])
+    for topic in sorted(counts):
+        print(f"  {topic:<{width}}  {counts[topic]:>8}  {c.topics.get(topic, '?')}")
+    cfg, source = config_of(c)
+    if cfg:
+        from eco_driver.bag.run_config import dump
+        print(f"config:    from {source}, sha256 {dump(cfg)[1][:16]}")
+        if "scenario" in cfg:
+            print(f"  scenario {cfg['scenario']['path']} {' '.join(cfg['scenario'].get('overrides', []))}")
+        print(f"  step     {cfg.get('step_ns')} ns; driver: {cfg.get('driver') or '-'}")
+        git = cfg.get("git", {})
+        print(f"  git      {git.get('revision')}{' (dirty)' if git.get('dirty') else ''}")
+    dash = c.by_topic("/dashboard")
+    if dash:
+        try:
+            d = decoder(c)("/dashboard", dash[-1][3])
+            from eco_sim.fuel_economy import l_per_100km, mpg_us
+            print(f"fuel:      {d.distance_m / 1000:.3f} km in {d.elapsed_s:.1f} s, {d.fuel_used_l:.3f} L, "
+                  f"{l_per_100km(d.fuel_used_l, d.distance_m):.2f} L/100 km, {mpg_us(d.fuel_used_l, d.distance_m):.1f} mpg (US)")
+        except Exception as e:
+            c.problems.append(f"/dashboard: cannot decode the last message: {e}")
+    for p in c.problems:
+        print(f"PROBLEM:   {p}")
+    return 1 if c.problems else 0
+
+
+def _rows(c, topic):
+    decode = decoder(c)
+    for t, log_ns, step, data in c.by_topic(topic):
+        row = {"step": step, "log_time_s": repr(log_ns / NS_PER_S)}
+        row.update({k: (repr(v) if isinstance(v, float) else v) for k, v in flatten(decode(t, data)).items()})
+        yield row
+
+
+def cmd_csv(args) -> int:
+    c = read_bag(args.bag)
+    out = Path(args.output or (Path(args.bag).name + "_csv"))
+    out.mkdir(parents=True, exist_ok=True)
+    topics = args.topic or sorted(c.topics)
+    topics = [t for t in topics if t in c.topics]
+    if args.merged:
+        merged: dict[int, dict] = {}
+        columns: list[str] = ["step", "log_time_s"]
+        for topic in topics:
+            for row in _rows(c, topic):
+                slot = merged.setdefault(row["step"], {"step": row["step"], "log_time_s": row["log_time_s"]})
+                for k, v in row.items():
+                    if k in ("step", "log_time_s"):
+                        continue
+                    col = f"{topic}:{k}"
+                    if col not in columns:
+                        columns.append(col)
+                    slot[col] = v
+        path = out / "merged.csv"
+        with open(path, "w", newline="") as f:
+            w = csv.DictWriter(f, columns)
+            w.writeheader()
+            for step in sorted(merged):
+                w.writerow(merged[step])
+        print(path)
+    else:
+        for topic in topics:
+            rows = list(_rows(c, topic))
+            if not rows:
+                continue
+            path = out / (topic.strip("/").replace("/", "__") + ".csv")
+            with open(path, "w", newline="") as f:
+                w = csv.DictWriter(f, list(rows[0]))
+                w.writeheader()
+                w.writerows(rows)
+            print(path)
+    for p in c.problems:
+        print(f"PROBLEM: {p}", file=sys.stderr)
+    return 1 if c.problems else 0
+
+
+def cmd_plot(args) -> int:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    c = read_bag(args.bag)
+    rows = list(_rows(c, "/dashboard"))
+    if not rows:
+        raise BagError(f"{args.bag}: no /dashboard messages to plot")
+    f = lambda k: [float(r[k]) for r in rows]  # noqa: E731
+    t = f("log_time_s")
+    fig, ax = plt.subplots(6, 1, figsize=(10, 14), sharex=True)
+    ax[0].plot(t, f("speed_km_h"), label="vehicle")
+    trace = args.trace
+    cfg, _ = config_of(c)
+    if trace is None and cfg and "cycle" in str(cfg.get("driver", "")):
+        for word in str(cfg["driver"]).replace("=", " ").split():
+            if word.endswith(".csv"):
+                from eco_driver.nodes.params import config_path
+                trace = config_path(word)
+    if trace is not None:
+        from eco_driver.cycle_follower import DriveCycle
+        cyc = DriveCycle.from_csv(trace)
+        ax[0].plot(cyc.times_s, [v * 3.6 for v in cyc.speeds_m_s], "k--", lw=0.8, label=f"trace {cyc.name}")
+    ax[0].set_ylabel("speed [km/h]")
+    ax[0].legend(loc="upper right")
+    ax[1].plot(t, f("engine_speed_rpm"))
+    ax[1].set_ylabel("engine [rev/min]")
+    ax[2].step(t, f("gear"), where="post")
+    ax[2].set_ylabel("gear")
+    ax[3].plot(t, f("throttle"), label="throttle")
+    ax[3].plot(t, f("brake"), label="brake")
+    ax[3].plot(t, f("clutch"), label="clutch", lw=0.7)
+    ax[3].set_ylabel("pedals [-]")
+    ax[3].legend(loc="upper right")
+    ax[4].plot(t, f("fuel_rate_l_h"), label="rate [L/h]")
+    ax4b = ax[4].twinx()
+    ax4b.plot(t, f("fuel_used_l"), "r", label="used [L]")
+    ax[4].set_ylabel("fuel rate [L/h]")
+    ax4b.set_ylabel("fuel used [L]")
+    inst = [v if math.isfinite(v) else float("nan") for v in f("instant_l_100km")]
+    ax[5].plot(t, [min(v, 100.0) for v in inst], lw=0.6, label="instant")
+    ax[5].plot(t, [v if math.isfinite(v) else float("nan") for v in f("average_l_100km")], label="average")
+    ax[5].set_ylabel("L/100 km")
+    ax[5].set_xlabel("sim time [s]")
+    ax[5].legend(loc="upper right")
+    fig.suptitle(f"{Path(args.bag).name}")
+    fig.tight_layout()
+    fig.savefig(args.output, dpi=90)
+    print(args.output)
+    return 0
+
+
+def build_parser():
+    p = argparse.ArgumentParser(prog="eco-bag", description=__doc__.split("\n\n")[0])
+    sub = p.add_subparsers(dest="command", required=True)
+    s = sub.add_parser("info", help="topics, counts, duration, configuration, fuel summary")
+    s.add_argument("bag")
+    s.set_defaults(fn=cmd_info)
+    s = sub.add_parser("csv", help="CSV tables of the messages")
+    s.add_argument("bag")
+    s.add_argument("-o", "--output", help="folder for the CSV files (default: BAG_csv)")
+    s.add_argument("--merged", action="store_true", help="one table: a row per step, a column per topic:field")
+    s.add_argument("--topic", action="append", help="only this topic (repeatable)")
+    s.set_defaults(fn=cmd_csv)
+    s = sub.add_parser("plot", help="plot the drive from /dashboard")
+    s.add_argument("bag")
+    s.add_argument("-o", "--output", required=True, help="PNG file to write")
+    s.add_argument("--trace", type=Path, help="drive-cycle CSV to draw with the speed")
+    s.set_defaults(fn=cmd_plot)
+    s = sub.add_parser("play", help="republish the recorded topics with /clock")
+    s.add_argument("bag")
+    s.add_argument("-r", "--rate", type=float, default=1.0, help="sim seconds per wall second")
+    s.add_argument("--start", type=float, default=0.0, help="start this many sim seconds into the bag")
+    s.add_argument("-l", "--loop", action="store_true", help="start again at the end")
+    s.add_argument("--topic", action="append", help="only this topic (repeatable)")
+    s.add_argument("--clock-hz", type=float, default=100.0, help="/clock rate in sim time [Hz]; 0 = no /clock")
+    s.add_argument("--paused", action="store_true", help="start paused (resume with the set_paused service)")
+    s.set_defaults(fn=lambda a: __import__("eco_driver.bag.play", fromlist=["play"]).play(a))
+    s = sub.add_parser("verify", help="re-simulate and compare every recorded output")
+    s.add_argument("bag")
+    s.add_argument("--config", help="ROS params YAML of the sim (default: the one recorded, else config/ros/eco_sim.yaml)")
+    s.set_defaults(fn=lambda a: __import__("eco_driver.bag.verify", fromlist=["verify"]).verify(a))
+    return p
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.fn(args)
+    except BagError as e:
+        print(f"eco-bag {args.command}: {e}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:
+        return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

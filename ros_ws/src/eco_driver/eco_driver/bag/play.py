@@ -1,0 +1,120 @@
+"""``eco-bag play``: republish a bag's topics at their sim times, with /clock, like ``ros2 bag play``.
+
+Messages go out as recorded (serialized bytes, no re-encoding) in file order, paced so that sim
+time advances ``--rate`` sim seconds per wall second, from ``--start`` sim seconds into the bag.
+``/clock`` (rosgraph_msgs/Clock) is published at ``--clock-hz`` of sim time and at every message
+time; a recorded /clock is not republished (the player owns the clock). ``--loop`` starts over at
+the end. Pause and resume: the service ``/eco_bag_play/set_paused`` (eco_msgs/srv/SetPaused), or
+the space bar when standard input is a terminal.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import select
+import signal
+import sys
+import time
+
+from eco_driver.bag import BagError
+from eco_driver.bag.reader import read_bag
+
+NS_PER_S = 1_000_000_000
+SKIPPED = ("/clock", "/eco_record/config")
+
+
+def _type(type_name: str):
+    pkg, sub, name = type_name.split("/")
+    return getattr(importlib.import_module(f"{pkg}.{sub}"), name)
+
+
+def play(args) -> int:
+    import rclpy
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from rclpy.signals import SignalHandlerOptions
+    from rosgraph_msgs.msg import Clock
+    from eco_msgs.srv import SetPaused
+
+    if args.rate <= 0:
+        raise BagError(f"--rate must be > 0, got {args.rate}")
+    c = read_bag(args.bag, None)
+    for p in c.problems:
+        print(f"eco-bag play: PROBLEM: {p} (playing what can be read)", file=sys.stderr)
+    wanted = set(args.topic) if args.topic else None
+    msgs = [m for m in c.messages if m[0] not in SKIPPED and (wanted is None or m[0] in wanted)]
+    if not msgs:
+        raise BagError(f"{args.bag}: nothing to play (topics: {', '.join(sorted(c.topics))})")
+    t0 = min(m[1] for m in msgs) + int(args.start * NS_PER_S)
+    msgs = [m for m in msgs if m[1] >= t0]
+
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+    stop = {"flag": False}
+    signal.signal(signal.SIGINT, lambda *a: stop.update(flag=True))
+    signal.signal(signal.SIGTERM, lambda *a: stop.update(flag=True))
+    node = rclpy.create_node("eco_bag_play")
+    qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    pubs = {}
+    for topic in {m[0] for m in msgs}:
+        pubs[topic] = node.create_publisher(_type(c.topics[topic]), topic, latched if topic.endswith("/config") else qos)
+    clock_pub = node.create_publisher(Clock, "/clock", qos) if args.clock_hz > 0 else None
+    state = {"paused": bool(args.paused)}
+
+    def set_paused(request, response):
+        state["paused"] = bool(request.paused)
+        response.success = True
+        response.message = "paused" if state["paused"] else "playing"
+        return response
+
+    node.create_service(SetPaused, "~/set_paused", set_paused)
+    tty = os.isatty(sys.stdin.fileno()) if sys.stdin else False
+    clock_period = int(NS_PER_S / args.clock_hz) if args.clock_hz > 0 else None
+
+    def publish_clock(t_ns):
+        if clock_pub is not None:
+            m = Clock()
+            m.clock.sec, m.clock.nanosec = divmod(int(t_ns), NS_PER_S)
+            clock_pub.publish(m)
+
+    published = 0
+    print(f"eco-bag play: {len(msgs)} messages on {len(pubs)} topics at x{args.rate:g}"
+          f"{' (paused)' if state['paused'] else ''}", file=sys.stderr, flush=True)
+    time.sleep(0.5)  # let subscribers match before the first message (as ros2 bag play's delay)
+    try:
+        while not stop["flag"]:
+            wall0 = time.monotonic_ns()
+            sim0 = t0
+            next_clock = t0
+            i = 0
+            while i < len(msgs) and not stop["flag"]:
+                rclpy.spin_once(node, timeout_sec=0)
+                if tty and select.select([sys.stdin], [], [], 0)[0]:
+                    if os.read(sys.stdin.fileno(), 1) == b" ":
+                        state["paused"] = not state["paused"]
+                if state["paused"]:
+                    pause_start = time.monotonic_ns()
+                    rclpy.spin_once(node, timeout_sec=0.05)
+                    wall0 += time.monotonic_ns() - pause_start
+                    continue
+                topic, t_ns, _, data = msgs[i]
+                target_sim = sim0 + (time.monotonic_ns() - wall0) * args.rate
+                if clock_period is not None:
+                    while next_clock <= min(t_ns, target_sim):
+                        publish_clock(next_clock)
+                        next_clock += clock_period
+                if t_ns > target_sim:
+                    wait = (t_ns - target_sim) / args.rate / NS_PER_S
+                    time.sleep(min(wait, 0.01))
+                    continue
+                pubs[topic].publish(data)
+                published += 1
+                i += 1
+            if not args.loop:
+                break
+    finally:
+        node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+    print(f"eco-bag play: published {published} messages", file=sys.stderr)
+    return 0

@@ -1,0 +1,173 @@
+"""``eco-bag verify``: re-simulate a recorded drive and compare every recorded output.
+
+The bag holds the run's configuration (/eco_sim/config from the sim, or /eco_record/config from
+the recorder: the scenario and every file it references, with the overrides) and the pedals the sim
+actually applied (/driver/pedal_applied, published whenever the latched demand changed and at every
+publication). Verify rebuilds the sim in-process — the same components on the same
+:class:`~eco_sim.executor.executor.DeterministicExecutor`, an external driver — and steps it,
+setting at each step the newest applied demand recorded for a step at or before it, and
+publishing at exactly the steps the recording has sim outputs for (the joint-state positions are
+integrated between publications). Each output message is serialized and compared, byte for byte,
+with the recorded one of the same topic and step. It prints "identical", or the first differing
+step, topic and field with both values.
+
+Topics not compared: inputs (/driver/pedal_demand, /joy), configuration topics, /diagnostics
+(counters of rejected inputs and real-time overruns depend on the wall clock and DDS timing, not
+on the simulation), /rosout, /parameter_events.
+"""
+
+from __future__ import annotations
+
+import os
+import struct
+import sys
+import tempfile
+from collections import defaultdict
+from pathlib import Path
+
+from eco_driver.bag import BagError
+from eco_driver.bag.reader import config_of, decoder, flatten, read_bag
+from eco_driver.bag.run_config import materialize
+
+NOT_COMPARED = {"/driver/pedal_demand", "/joy", "/eco_record/config", "/eco_sim/config", "/diagnostics",
+                "/rosout", "/parameter_events"}
+APPLIED = "/driver/pedal_applied"
+
+
+def _same(a, b) -> bool:
+    if isinstance(a, float) and isinstance(b, float):
+        return struct.pack("<d", a) == struct.pack("<d", b)      # bit for bit (NaN, -0.0)
+    return a == b
+
+
+def _first_difference(decode, topic, recorded: bytes, resim: bytes) -> str | None:
+    """The first field that differs, or None when the two differ only in CDR padding bytes
+    (DDS leaves padding unset; its content is not part of the message)."""
+    a, b = flatten(decode(topic, recorded)), flatten(decode(topic, resim))
+    for key in list(a) + [k for k in b if k not in a]:
+        if key not in a or key not in b or not _same(a[key], b[key]):
+            return f"field {key}: recorded {a.get(key)!r}, re-simulated {b.get(key)!r}"
+    return None
+
+
+def verify(args) -> int:
+    c = read_bag(args.bag)
+    for p in c.problems:
+        print(f"eco-bag verify: PROBLEM: {p}", file=sys.stderr)
+    cfg, source = config_of(c)
+    if not cfg or "scenario" not in cfg:
+        raise BagError(f"{args.bag}: no scenario in the recorded configuration ({source or 'none recorded'}); "
+                       "record with `eco-record --scenario FILE` (or a sim that publishes /eco_sim/config)")
+    applied = c.by_topic(APPLIED)
+    if not applied:
+        raise BagError(f"{args.bag}: no {APPLIED} messages: the inputs the sim applied are not in the bag")
+    decode = decoder(c)
+    inputs = []
+    for _, _, step, data in applied:
+        m = decode(APPLIED, data)
+        inputs.append((int(m.step), (float(m.throttle), float(m.brake), float(m.gear),
+                                     1.0 if m.clutch_override else 0.0, float(m.clutch))))
+    outputs: dict[int, dict[str, list[bytes]]] = defaultdict(lambda: defaultdict(list))
+    for topic, _, step, data in c.messages:
+        if topic not in NOT_COMPARED:
+            outputs[step][topic].append(data)
+    publish_steps = sorted(s for s, by in outputs.items() if any(t != APPLIED for t in by))
+    if not publish_steps:
+        raise BagError(f"{args.bag}: no recorded sim outputs to compare")
+
+    with tempfile.TemporaryDirectory(prefix="eco-verify-") as tmp:
+        scenario_path = materialize(cfg, Path(tmp))
+        from eco_driver.nodes.params import repo_root
+        params = args.config or cfg.get("sim_params") or str(repo_root() / "config" / "ros" / "eco_sim.yaml")
+        result = _resimulate(scenario_path, cfg["scenario"].get("overrides", []), params, inputs,
+                             outputs, publish_steps, decode)
+    print(result)
+    return 0 if result.startswith("identical") else 1
+
+
+def _resimulate(scenario_path, overrides, params_file, inputs, outputs, publish_steps, decode) -> str:
+    import rclpy
+    from rclpy.serialization import serialize_message
+
+    from eco_sim.config.scenario import load_scenario
+    from eco_sim.executor.cli import SIM_NODE, _overrides, component_classes
+    from eco_sim.executor.executor import DeterministicExecutor
+    from eco_sim.executor.settings import SimSettings, declare_settings
+    from eco_sim.models.vehicle import DriverInputBlock
+    from eco_sim.nodes.driver import DriverNode
+
+    scenario = load_scenario(scenario_path, overrides)
+    captured: dict[str, list[bytes]] = defaultdict(list)
+
+    class Hook:
+        rows: dict = {}
+
+        def __call__(self, topic, msg):
+            captured[topic].append(serialize_message(msg))
+
+    context = rclpy.Context()
+    rclpy.init(args=["verify", "--ros-args", "--params-file", str(params_file)], context=context)
+    nodes = []
+    try:
+        node = rclpy.create_node(SIM_NODE + "_verify", context=context)
+        nodes.append(node)
+        declare_settings(node)
+        defaults = {f: getattr(scenario.vehicle, f) for f in
+                    ("engine", "clutch", "gearbox", "wheel", "tyre", "brake", "body", "controller")}
+        defaults["road"] = scenario.road
+        components = []
+        for cls in component_classes():
+            mine = {s: defaults[s] for s in cls.sections}
+            comp = cls(defaults, parameter_overrides=_overrides(mine), context=context)
+            nodes.append(comp)
+            components.append(comp)
+        gear = next(x for x in components if "gearbox" in x.sections).get_parameter("gearbox.initial_gear").value
+        driver = DriverNode(DriverInputBlock("driver", gear=gear), context=context)
+        nodes.append(driver)
+        settings = SimSettings.from_node(node, step_ns=scenario.step_ns, substeps=scenario.substeps,
+                                         duration_s=scenario.duration_s)
+        ex = DeterministicExecutor(node, components + [driver], driver, settings,
+                                   base_dir=os.path.dirname(os.path.abspath(params_file)),
+                                   external=True, digest=Hook())
+        last_step = max(publish_steps[-1], inputs[-1][0])
+        publish_set = set(publish_steps) | {0}    # the executor always publishes at step 0
+        j = 0
+        current = None
+        compared = 0
+        ctx = ex.ctx
+        while ctx.step <= last_step:
+            k = ctx.step
+            # the sim publishes at step k before it latches the demand for step k
+            if k in publish_set:
+                captured.clear()
+                ex._published_step = -1
+                ex.publish_all()
+                for topic, recorded in sorted(outputs.get(k, {}).items()):
+                    if topic == APPLIED:
+                        continue
+                    mine = captured.get(topic)
+                    if mine is None:
+                        return f"differs at step {k}: topic {topic} was recorded but the re-simulation does not publish it"
+                    for rec in recorded:
+                        compared += 1
+                        if rec != mine[-1]:
+                            diff = _first_difference(decode, topic, rec, mine[-1])
+                            if os.environ.get("ECO_VERIFY_DEBUG"):
+                                print(rec.hex(), mine[-1].hex(), sep="\n")
+                            if diff is not None:
+                                return (f"differs at step {k} (t = {k * scenario.step_ns * 1e-9:.6f} s): "
+                                        f"topic {topic}, {diff}")
+            while j < len(inputs) and inputs[j][0] <= k:
+                j += 1
+            value = inputs[j - 1][1] if j else None
+            if value is not None and value != current:
+                current = value
+                ex._apply(value)
+            if k == last_step:
+                break
+            ex.sim.advance(ctx, 1)
+        return f"identical: {compared} messages on {len({t for s in outputs.values() for t in s}) - 1} topics over steps 0..{last_step}"
+    finally:
+        for n in reversed(nodes):
+            n.destroy_node()
+        rclpy.shutdown(context=context)
