@@ -115,65 +115,11 @@ def sim_main(argv=None) -> int:
     rclpy.init(args=["sim", "--ros-args", "--params-file", args.config] + ros_args)
     nodes = []
     try:
-        node = rclpy.create_node(SIM_NODE)
-        nodes.append(node)
-        declare_settings(node)
-        if scenario is not None:
-            vehicle, road = scenario.vehicle, scenario.road
-        else:
-            vehicle, road = VehicleParams(), RoadParams()
-        defaults = {f: getattr(vehicle, f) for f in
-                    ("engine", "clutch", "gearbox", "wheel", "tyre", "brake", "body", "controller")}
-        defaults["road"] = road
-        components = []
-        for cls in component_classes():
-            mine = {s: defaults[s] for s in cls.sections}
-            over = _overrides(mine) if scenario is not None else None
-            c = cls(defaults, parameter_overrides=over)
-            nodes.append(c)
-            components.append(c)
-        if external:
-            gear = next(c for c in components if "gearbox" in c.sections) \
-                .get_parameter("gearbox.initial_gear").value
-            block = DriverInputBlock("driver", gear=gear)
-        else:
-            from eco_sim.scenario.runner import scenario_driver
-            block = scenario_driver(scenario)
-        from eco_sim.nodes.driver import DriverNode
-        driver = DriverNode(block)
-        nodes.append(driver)
-        overrides = {"publish_period_s": args.publish_period,
-                     "realtime_factor": args.realtime,
-                     "lockstep_timeout_s": args.lockstep_timeout,
-                     "lockstep_miss_policy": args.miss_policy}
-        if args.lockstep:
-            overrides["lockstep"] = True
-        if args.paused:
-            overrides["start_paused"] = True
-        if args.duration is not None:
-            overrides["duration_s"] = args.duration
-        elif scenario is not None:
-            overrides["duration_s"] = scenario.duration_s
         try:
-            settings = SimSettings.from_node(
-                node, step_ns=scenario.step_ns if scenario else None,
-                substeps=scenario.substeps if scenario else None, **overrides)
-        except ValueError as e:
-            print(f"sim: {args.config}: {e}", file=sys.stderr)
-            return 2
-        digest = Digest(keep_messages=args.digest_messages) if (args.digest or
-                                                                args.digest_messages) else None
-        try:
-            ex = DeterministicExecutor(node, components + [driver], driver, settings,
-                                       base_dir=os.path.dirname(os.path.abspath(args.config)),
-                                       external=external, digest=digest)
+            ex, settings = build(args, scenario, external, nodes)
         except (EcoSimError, ValueError) as e:
             print(f"sim: {args.config}: {e}", file=sys.stderr)
             return 2
-        node.get_logger().info(
-            f"running {scenario.name if scenario else 'params-file vehicle'}: step "
-            f"{settings.step_ns} ns, publish every {settings.publish_every} steps, "
-            f"{ex.mode_name()}, driver {'external (/driver/pedal_demand)' if external else 'scenario'}")
         try:
             ex.run(settings.duration_ns)
         except KeyboardInterrupt:
@@ -186,6 +132,67 @@ def sim_main(argv=None) -> int:
             n.destroy_node()
         if rclpy.ok():
             rclpy.shutdown()
+
+
+def build(args, scenario, external: bool, nodes: list):
+    """Create the simulator node, the components and the executor (rclpy initialised).
+
+    Every node created is appended to ``nodes`` at once, so the caller can destroy them in
+    ``finally`` whatever fails. Returns ``(executor, settings)``.
+    """
+    node = rclpy.create_node(SIM_NODE)
+    nodes.append(node)
+    declare_settings(node)
+    if scenario is not None:
+        vehicle, road = scenario.vehicle, scenario.road
+    else:
+        vehicle, road = VehicleParams(), RoadParams()
+    defaults = {f: getattr(vehicle, f) for f in
+                ("engine", "clutch", "gearbox", "wheel", "tyre", "brake", "body", "controller")}
+    defaults["road"] = road
+    components = []
+    for cls in component_classes():
+        mine = {s: defaults[s] for s in cls.sections}
+        over = _overrides(mine) if scenario is not None else None
+        c = cls(defaults, parameter_overrides=over)
+        nodes.append(c)
+        components.append(c)
+    if external:
+        gear = next(c for c in components if "gearbox" in c.sections) \
+            .get_parameter("gearbox.initial_gear").value
+        block = DriverInputBlock("driver", gear=gear)
+    else:
+        from eco_sim.scenario.runner import scenario_driver
+        block = scenario_driver(scenario)
+    from eco_sim.nodes.driver import DriverNode
+    driver = DriverNode(block)
+    nodes.append(driver)
+    overrides = {"publish_period_s": args.publish_period,
+                 "realtime_factor": args.realtime,
+                 "lockstep_timeout_s": args.lockstep_timeout,
+                 "lockstep_miss_policy": args.miss_policy}
+    if args.lockstep:
+        overrides["lockstep"] = True
+    if args.paused:
+        overrides["start_paused"] = True
+    if args.duration is not None:
+        overrides["duration_s"] = args.duration
+    elif scenario is not None:
+        overrides["duration_s"] = scenario.duration_s
+    settings = SimSettings.from_node(
+        node, step_ns=scenario.step_ns if scenario else None,
+        substeps=scenario.substeps if scenario else None, **overrides)
+    digest = Digest(keep_messages=args.digest_messages) if (args.digest or
+                                                            args.digest_messages) else None
+    ex = DeterministicExecutor(node, components + [driver], driver, settings,
+                               base_dir=os.path.dirname(os.path.abspath(args.config)),
+                               external=external, digest=digest)
+    node.get_logger().info(
+        f"running {scenario.name if scenario else 'params-file vehicle'}: step "
+        f"{settings.step_ns} ns, publish every {settings.publish_every} steps, "
+        f"{ex.mode_name()}, driver "
+        f"{'external (/driver/pedal_demand)' if external else 'scenario'}")
+    return ex, settings
 
 
 def main() -> None:
