@@ -5,7 +5,7 @@ message under its sim step — the ``step`` field of eco_msgs states, else ``sta
 a stamped message or /clock, else the newest step seen — and writes a step's messages only once the
 sim has moved ``lag_steps`` beyond it, sorted by (step, topic, arrival index). Equal sim stamps
 are therefore never reordered on replay, and two recordings of the same run are byte-identical.
-The log time of a message is its header stamp, or for a message without one, the newest /clock
+The log time of a message is its header stamp (or /clock time); for a message without one, the newest /clock
 time (sim clock, never the wall). ``step_ns`` is given, or learnt from the first eco_msgs state
 whose stamp is a whole multiple of its step.
 """
@@ -53,7 +53,7 @@ class StepOrderedRecorder:
             step = self.max_step
         if layout == "clock" and t_ns is not None:
             self.clock_ns = max(self.clock_ns, t_ns) if t_ns else 0
-        log_ns = t_ns if t_ns else self.clock_ns
+        log_ns = t_ns if t_ns is not None else self.clock_ns   # a stamp of 0 is a sim time too
         if step <= self.flushed_through:
             self.late_messages += 1
         self._buffer[step].append((topic, self._arrival, log_ns, data))
