@@ -23,6 +23,9 @@ from eco_sim.validation.result import Check, ValidationResult
 from eco_sim.validation.subsystem_tests import (clutch_transmission, vehicle_aero, vehicle_gravity,
                                                 vehicle_inertia, vehicle_rolling)
 from eco_sim.validation.vehicle_tests import fuel_efficiency, gear_sets
+from eco_sim.validation.convergence import step_convergence
+from eco_sim.validation.report import cli_main, run_all
 
 __all__ = ["Check", "ValidationResult", "clutch_transmission", "vehicle_inertia", "vehicle_aero",
-           "vehicle_rolling", "vehicle_gravity", "gear_sets", "fuel_efficiency"]
+           "vehicle_rolling", "vehicle_gravity", "gear_sets", "fuel_efficiency", "step_convergence",
+           "run_all", "cli_main"]
