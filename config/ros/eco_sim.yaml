@@ -17,8 +17,8 @@ eco_sim:
     publish_period_s: 0.02
     # /diagnostics period in sim time [s]
     diagnostics_period_s: 1.0
-    # sim time between ROS callback spins when running as fast as possible [s]
-    spin_period_s: 0.1
+    # wall time between ROS callback spins (services) when running as fast as possible [s]
+    spin_period_s: 0.01
     # sim seconds per wall second; 0 = as fast as possible [-]
     realtime_factor: 0.0
     # start paused [-]

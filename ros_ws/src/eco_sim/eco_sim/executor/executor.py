@@ -25,12 +25,14 @@ A run, as pseudocode (``k`` = ``ctx.step``)::
         k += 1:  publish every topic if k % publish_every == 0; /diagnostics every diag_every
         real-time: at every pace_every-th step spin until the wall deadline of t_k / factor;
             a deadline already past counts an overrun (and re-anchors)
-        as fast as possible: spin ROS callbacks every spin_every-th step
+        as fast as possible: spin ROS callbacks when spin_period_s of wall time has passed
+            (callbacks never change a number within a step; only when they act is wall-timed)
     publish every topic at the last step
 
 Costs that decide the schedule (measured here, see benchmarks/bench_ros.py): one executor spin
-(rclpy wait set) ≈ 170 µs and one publish ≈ 8 µs, against ≈ 30 µs per core step, so callbacks are
-spun every ``spin_period_s`` of sim time (default 0.1 s), topics published every
+(rclpy wait set over the 7 nodes' services) ≈ 200–500 µs and one publish ≈ 8 µs, against
+≈ 20–30 µs per core step, so callbacks are spun every ``spin_period_s`` of wall time (default
+10 ms) when running as fast as possible, topics published every
 ``publish_period_s`` (default 0.02 s: 50 Hz), and the pedal subscription is polled each step by a
 direct take (≈ 2 µs), which keeps the latching rule exact without spinning.
 """
@@ -366,7 +368,9 @@ class DeterministicExecutor:
             self._wait_for_controller()
         self.publish_all()
         self.publish_diagnostics()
-        pub_every, diag_every, spin_every = s.publish_every, s.diagnostics_every, s.spin_every
+        pub_every, diag_every = s.publish_every, s.diagnostics_every
+        spin_wall_s = s.spin_period_s
+        last_spin = time.monotonic()
         period = s.lockstep_period_steps
         advance = self.sim.advance
         while rclpy.ok(context=self.node.context):
@@ -388,7 +392,7 @@ class DeterministicExecutor:
             n = 1
             if not self.external:
                 n = pub_every - k % pub_every
-                n = min(n, spin_every - k % spin_every, diag_every - k % diag_every)
+                n = min(n, diag_every - k % diag_every)
                 if s.lockstep:
                     n = min(n, period - k % period)
                 if end_step is not None:
@@ -409,8 +413,11 @@ class DeterministicExecutor:
             if self.rate_factor > 0.0 and not self.paused:
                 if k % pub_every == 0:
                     self._pace()
-            elif k % spin_every == 0:
-                self.spin(0.0)
+            else:
+                now = time.monotonic()
+                if now - last_spin >= spin_wall_s:
+                    self.spin(0.0)
+                    last_spin = now
         self.finished = True
         self.publish_all()
         if self.ctx.step % diag_every:

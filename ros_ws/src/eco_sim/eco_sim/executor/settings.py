@@ -10,7 +10,7 @@ duration_s                            double  0.0      sim time to run; 0 = unti
 publish_period_s                      double  0.02     DDS publication period of every topic, in sim time;
                                                        a whole number of steps, 0 = every step [s]
 diagnostics_period_s                  double  1.0      /diagnostics period in sim time [s]
-spin_period_s                         double  0.1      sim time between ROS callback spins when running as
+spin_period_s                         double  0.01     wall time between ROS callback spins when running as
                                                        fast as possible (services answer within it) [s]
 realtime_factor                       double  0.0      sim seconds per wall second; 0 = as fast as possible [-]
 start_paused                          bool    false    start paused (drive with /eco_sim/step, run_until) [-]
@@ -46,8 +46,8 @@ PARAMETERS = {
     "publish_period_s": (0.02, "s", "DDS publication period of every topic in sim time "
                                     "(whole steps; 0 = every step)", 0.0, 3600.0),
     "diagnostics_period_s": (1.0, "s", "/diagnostics period in sim time", 0.0, 3600.0),
-    "spin_period_s": (0.1, "s", "sim time between ROS callback spins when running as fast as "
-                                "possible", 0.0, 3600.0),
+    "spin_period_s": (0.01, "s", "wall time between ROS callback spins (services) when running "
+                                 "as fast as possible", 0.0, 3600.0),
     "realtime_factor": (0.0, "-", "sim seconds per wall second; 0 = as fast as possible",
                         0.0, 1000.0),
     "start_paused": (False, "-", "start paused", None, None),
@@ -104,7 +104,7 @@ class SimSettings:
     duration_ns: int | None
     publish_every: int
     diagnostics_every: int
-    spin_every: int
+    spin_period_s: float
     realtime_factor: float
     start_paused: bool
     lockstep: bool
@@ -130,7 +130,7 @@ class SimSettings:
                    publish_every=_steps(p["publish_period_s"], step, "publish_period_s"),
                    diagnostics_every=_steps(p["diagnostics_period_s"], step,
                                             "diagnostics_period_s"),
-                   spin_every=_steps(p["spin_period_s"], step, "spin_period_s"),
+                   spin_period_s=float(p["spin_period_s"]),
                    realtime_factor=float(p["realtime_factor"]),
                    start_paused=bool(p["start_paused"]), lockstep=bool(p["lockstep"]),
                    lockstep_period_steps=int(p["lockstep_period_steps"]),
