@@ -4,7 +4,7 @@
 
     sim --config config/ros/eco_sim.yaml [--scenario config/scenarios/pull_away_flat.yaml]
         [--realtime [FACTOR]] [--duration S] [--lockstep] [--external-driver] [--paused]
-        [--publish-period S] [--summary out.json] [--digest] [--ros-args ...]
+        [--publish-period S] [--wait-for TOPIC] [--summary out.json] [--digest] [--ros-args ...]
 
 ``--config``: a ROS params YAML (node sections ``eco_sim``, ``engine``, ``drivetrain``, ``wheel``,
 ``vehicle``, ``controller``, ``road``), passed to rclpy as ``--params-file``; relative paths in it
@@ -20,7 +20,8 @@ params file's and the driver is external.
 ``--realtime [FACTOR]``: pace at FACTOR sim seconds per wall second (default 1). ``--duration``:
 sim seconds to run (default: the scenario's, else ``duration_s``; 0 = until Ctrl-C).
 ``--lockstep``: wait for an external controller each control period. ``--paused``: start paused.
-``--summary PATH``: write the final step, every signal and the counters as JSON; with ``--digest``
+``--wait-for TOPIC``: before step 0 wait up to 10 s for a subscriber on TOPIC (so a separate
+process, e.g. ``dashboard_summary``, sees the whole drive). ``--summary PATH``: write the final step, every signal and the counters as JSON; with ``--digest``
 also SHA-256 digests of every published message (the determinism tests use this).
 
 Exit status: 0 when the run ends (duration reached or Ctrl-C), 2 on a configuration error.
@@ -70,6 +71,8 @@ def parse_args(argv):
                    help="DDS publication period in sim seconds (0: every step)")
     p.add_argument("--lockstep-timeout", type=float, metavar="S")
     p.add_argument("--miss-policy", choices=("hold", "brake"))
+    p.add_argument("--wait-for", metavar="TOPIC", action="append", default=[],
+                   help="before step 0, wait (up to 10 s) for a subscriber on TOPIC (repeatable)")
     p.add_argument("--summary", metavar="PATH", help="write the final state as JSON")
     p.add_argument("--digest", action="store_true", help="digest every published message")
     p.add_argument("--digest-messages", action="store_true",
@@ -121,6 +124,8 @@ def sim_main(argv=None) -> int:
             print(f"sim: {args.config}: {e}", file=sys.stderr)
             return 2
         try:
+            if args.wait_for:
+                ex.wait_for_subscribers(args.wait_for)
             ex.run(settings.duration_ns)
         except KeyboardInterrupt:
             pass

@@ -360,6 +360,25 @@ class DeterministicExecutor:
                          "and a subscriber on /dashboard) within "
                          f"{self.settings.lockstep_startup_timeout_s:g} s; starting anyway")
 
+    def wait_for_subscribers(self, topics, timeout_s: float = 10.0) -> bool:
+        """Before the run: wait (spinning, bounded) until each of ``topics`` has a subscriber, so
+        a separate process sees the run from step 0. Returns whether all were there in time."""
+        pubs = dict(self.standard.pubs)
+        for c in self.components:
+            pubs.update({o.topic: p for o, p in zip(c.outputs, c._publishers)})
+        unknown = [t for t in topics if t not in pubs]
+        if unknown:
+            raise ValueError(f"--wait-for {', '.join(unknown)}: not a published topic "
+                             f"({', '.join(sorted(pubs))})")
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if all(pubs[t].get_subscription_count() > 0 for t in topics):
+                return True
+            self.spin(0.05)
+        self.log.warning(f"no subscriber on {', '.join(topics)} within {timeout_s:g} s; "
+                         "starting anyway")
+        return False
+
     def run(self, duration_ns: int | None) -> None:
         """Run to ``duration_ns`` of sim time (None: until shut down)."""
         s = self.settings

@@ -1,0 +1,33 @@
+"""`make run`'s pair: the sim drives a scenario while dashboard_summary, a separate process,
+prints the drive's summary from /dashboard over DDS; its figures are the run's final signals."""
+
+import json
+import re
+import sys
+
+from eco_sim.nodes.standard import MPG_TIMES_L_100KM
+
+
+def test_summary_printed_from_dds_matches_the_run(rt, tmp_path):
+    import subprocess
+    summary = tmp_path / "sim.json"
+    dash = subprocess.Popen([sys.executable, "-m", "eco_sim.nodes.dashboard_summary",
+                             "--timeout", "30", "--idle", "2"], env=rt.env(), cwd=rt.REPO,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        sim = rt.start_sim("--scenario", rt.SHORT, "--wait-for", "/dashboard", summary=summary)
+        code_sim, out_sim = rt.finish(sim, 40)
+        code, out = rt.finish(dash, 40)
+    finally:
+        rt.stop(dash)
+    assert code_sim == 0, out_sim
+    assert code == 0, out
+    s = json.loads(summary.read_text())["signals"]
+    distance = float(s["body.position_m"])
+    fuel_l = float(s["fuel.fuel_used_l"])
+    l_100km = fuel_l / distance * 100_000.0
+    assert "sim time 3.000 s, step 3000" in out
+    assert re.search(rf"distance\s+{distance:.1f} m", out), out
+    assert re.search(rf"fuel used\s+{fuel_l:.4f} L", out), out
+    assert re.search(rf"consumption\s+{l_100km:.2f} L/100 km", out), out
+    assert re.search(rf"economy\s+{MPG_TIMES_L_100KM / l_100km:.2f} mpg", out), out
