@@ -194,6 +194,7 @@ def build_parser():
     s.add_argument("--topic", action="append", help="only this topic (repeatable)")
     s.add_argument("--clock-hz", type=float, default=100.0, help="/clock rate in sim time [Hz]; 0 = no /clock")
     s.add_argument("--paused", action="store_true", help="start paused (resume with the set_paused service)")
+    s.add_argument("--wait-s", type=float, default=2.0, help="wait up to this long for subscribers [s, wall]")
     s.set_defaults(fn=lambda a: __import__("eco_driver.bag.play", fromlist=["play"]).play(a))
     s = sub.add_parser("verify", help="re-simulate and compare every recorded output")
     s.add_argument("bag")

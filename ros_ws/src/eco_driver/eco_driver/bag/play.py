@@ -5,7 +5,8 @@ time advances ``--rate`` sim seconds per wall second, from ``--start`` sim secon
 ``/clock`` (rosgraph_msgs/Clock) is published at ``--clock-hz`` of sim time and at every message
 time; a recorded /clock is not republished (the player owns the clock). ``--loop`` starts over at
 the end. Pause and resume: the service ``/eco_bag_play/set_paused`` (eco_msgs/srv/SetPaused), or
-the space bar when standard input is a terminal.
+the space bar when standard input is a terminal. Before the first message it waits up to
+``--wait-s`` (default 2 s) for every played topic to have a subscriber.
 """
 
 from __future__ import annotations
@@ -80,7 +81,12 @@ def play(args) -> int:
     published = 0
     print(f"eco-bag play: {len(msgs)} messages on {len(pubs)} topics at x{args.rate:g}"
           f"{' (paused)' if state['paused'] else ''}", file=sys.stderr, flush=True)
-    time.sleep(0.5)  # let subscribers match before the first message (as ros2 bag play's delay)
+    # Let subscribers match before the first message: up to --wait-s for every topic to have one.
+    deadline = time.monotonic() + args.wait_s
+    while time.monotonic() < deadline and not stop["flag"] and \
+            any(p.get_subscription_count() == 0 for p in pubs.values()):
+        rclpy.spin_once(node, timeout_sec=0.05)
+    time.sleep(0.2)
     try:
         while not stop["flag"]:
             wall0 = time.monotonic_ns()
