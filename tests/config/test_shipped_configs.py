@@ -35,11 +35,27 @@ def shipped(folder: str) -> list[Path]:
 ALL_YAML = [(folder, p) for folder in SCHEMA_OF_FOLDER for p in shipped(folder)]
 
 
+# Folders whose files other suites load with schemas of their own.
+LOADED_ELSEWHERE = {
+    "scenarios/validation": "tests/validation (eco_sim.validation.schemas.SCHEMA_OF_FILE)",
+    "ros": "tests/ros (ROS params files, checked against their generator)",
+    "drivers": "tests/driver (teleop profiles, scripted drivers, cycle-follower gains)",
+}
+
+
 def test_every_config_yaml_is_in_a_known_folder():
     known = {p for _, p in ALL_YAML}
+    known |= {p for folder in LOADED_ELSEWHERE for p in (CONFIG / folder).glob("*.yaml")}
     stray = [p for p in CONFIG.rglob("*.yaml") if p not in known]
     assert stray == [], f"YAML files under config/ that no test loads: {stray}"
     assert len(ALL_YAML) >= 14
+
+
+def test_every_validation_file_has_a_schema():
+    from eco_sim.validation.schemas import SCHEMA_OF_FILE
+
+    files = {p.name for p in (CONFIG / "scenarios/validation").glob("*.yaml")}
+    assert files and files <= set(SCHEMA_OF_FILE)
 
 
 @pytest.mark.parametrize("folder, path", ALL_YAML, ids=[f"{f}/{p.name}" for f, p in ALL_YAML])
