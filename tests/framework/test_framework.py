@@ -406,3 +406,20 @@ def test_reset_returns_to_the_initial_condition():
     sim.advance(ctx, 15)
     sim.reset(ctx)
     assert ctx.signals == first and ctx.time_ns == 0 and ctx.step == 0 and ctx.events == []
+
+
+def test_refresh_outputs_shows_a_new_source_state_at_once_and_holds_it_over_the_next_step():
+    b = DiagramBuilder()
+    b.add(Input("pedal"))
+    b.add(Gain("g", 3.0))
+    b.add(Integrator("i"))
+    b.connect("pedal.y", "g.u")
+    b.connect("g.y", "i.u")
+    sim = Simulator(b.build(), step_ns=1_000_000_000)
+    ctx = sim.create_context()
+    ctx.set_source_state("pedal", 2.0)
+    assert ctx.get("g.y") == 0.0           # not yet: the outputs are those of t = 0
+    sim.refresh_outputs(ctx)
+    assert ctx.get("g.y") == 6.0
+    sim.advance(ctx, 1)                    # the integrator held u = 6 over the whole step
+    assert ctx.get("i.y") == 6.0

@@ -196,7 +196,7 @@ class DeterministicExecutor:
         ctx.set_source_state("driver", value)
         # The new source state shows in the outputs at t_k (function blocks recomputed), so that
         # step k integrates with it. Simulator has no public hook for this yet.
-        self.sim._write_outputs(ctx)
+        self.sim.refresh_outputs(ctx)
         self.driver.publish(ctx, stamp_of(ctx.time_ns), self.digest)
 
     def _sync_counters(self) -> None:

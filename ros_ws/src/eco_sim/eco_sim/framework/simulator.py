@@ -92,11 +92,17 @@ class Simulator:
         self.substep_ns = step_ns // substeps
         self.event_tolerance_ns = max(1, int(event_tolerance_ns))
         self.source = _generate_source(diagram)
-        namespace = {"rk4_step": rk4_step, "isfinite": math.isfinite, "sim": self,
-                     "SimulationError": SimulationError,
-                     "H_NS": self.substep_ns, "H_S": self.substep_ns * 1e-9}
+        h_s = self.substep_ns * 1e-9
+        namespace = {"isfinite": math.isfinite, "sim": self, "SimulationError": SimulationError,
+                     "H_NS": self.substep_ns, "H_S": h_s, "H_HALF": 0.5 * h_s,
+                     "H_SIXTH": h_s / 6.0}
         for w in diagram.wirings:
             namespace[f"B{w.index}"] = w.block
+            if isinstance(w.block, DynamicBlock):
+                namespace[f"F{w.index}"] = w.block.derivatives
+                for j, wit in enumerate(w.block.witnesses):
+                    namespace[f"W{w.index}_{j}_active"] = wit.active
+                    namespace[f"W{w.index}_{j}"] = wit.function
         exec(compile(self.source, f"<eco_sim step of {len(diagram.blocks)} blocks>", "exec"),
              namespace)
         self._write_outputs = namespace["write_outputs"]
@@ -121,6 +127,15 @@ class Simulator:
         """Put ``ctx`` back to its initial condition, in place."""
         fresh = self.create_context(t0_ns)
         ctx.__dict__.update(fresh.__dict__)
+
+    def refresh_outputs(self, ctx: Context) -> None:
+        """Rewrite every output at ``ctx.time_ns`` from the current states.
+
+        For a source state set from outside between steps (a driver's new pedal demand): the
+        sources, function blocks and sinks then show the new value at once, and the next step's
+        dynamic blocks hold it over their step, as if it had been there since the step began.
+        """
+        self._write_outputs(ctx)
 
     # -- update (§6.4) -----------------------------------------------------------------------
     def advance(self, ctx: Context, n_steps: int = 1) -> None:
@@ -214,6 +229,7 @@ def _generate_source(diagram) -> str:
     out += ["", "", "def substep(ctx):",
             "    t0 = ctx.time_ns",
             "    t0_s = t0 * 1e-9",
+            "    t1_s = (t0 + H_NS) * 1e-9",
             "    sig = ctx.signals; st = ctx.states; md = ctx.modes",
             "    # inputs of every dynamic block, read before any state moves (zero-order hold)"]
     for w in diagram.dynamic_wirings:
@@ -225,10 +241,24 @@ def _generate_source(diagram) -> str:
         out.append(f"    x = st[{k}]; m = md[{k}]")
         if type(b).update_mode is not DynamicBlock.update_mode:
             out.append(f"    m, x = B{k}.update_mode(t0_s, x, u{k}, m)")
+        if n:
+            out += _rk4_lines(k, n)
+        else:
+            out.append("    xn = x")
         if b.witnesses:
-            out.append(f"    x, m = sim._integrate_with_events(ctx, B{k}, t0, H_NS, x, u{k}, m)")
-        elif n:
-            out.append(f"    x = rk4_step(B{k}.derivatives, t0_s, x, u{k}, m, H_S)")
+            # Sign change of a witness over the step: locate it (the slow path, rare).
+            out.append("    event = False")
+            for j, wit in enumerate(b.witnesses):
+                cond = {"rising": "g0 < 0.0 <= g1", "falling": "g0 > 0.0 >= g1",
+                        "both": "(g0 < 0.0 <= g1) or (g0 > 0.0 >= g1)"}[wit.direction]
+                guard = "if" if j == 0 else "if not event and"
+                out += [f"    {guard} W{k}_{j}_active(m):",
+                        f"        g0 = W{k}_{j}(t0_s, x, u{k}, m)",
+                        f"        g1 = W{k}_{j}(t1_s, xn, u{k}, m)",
+                        f"        event = {cond}"]
+            out += ["    if event:",
+                    f"        xn, m = sim._integrate_with_events(ctx, B{k}, t0, H_NS, x, u{k}, m)"]
+        out.append("    x = xn")
         if n:
             total = " + ".join(f"x[{i}]" for i in range(n))
             out.append(f"    if not isfinite({total}):")
@@ -237,3 +267,24 @@ def _generate_source(diagram) -> str:
         out.append(f"    st[{k}] = x; md[{k}] = m")
     out += ["    ctx.time_ns = t0 + H_NS", "    write_outputs(ctx)", ""]
     return "\n".join(out)
+
+
+def _rk4_lines(k: int, n: int) -> list[str]:
+    """:func:`rk4_step` for block ``k`` with ``n`` states, written out: the same operations in the
+    same order, so the result is bit-identical to calling it."""
+    idx = range(n)
+
+    def vec(expr):  # a tuple literal of expr(i) for each state i
+        return "(" + "".join(expr(i) + ", " for i in idx) + ")"
+
+    def names(p):
+        return ", ".join(f"{p}{i}" for i in idx) + ("," if n == 1 else "")
+
+    return [
+        f"    {names('x_')} = x",
+        f"    {names('a')} = F{k}(t0_s, x, u{k}, m)",
+        f"    {names('b')} = F{k}(t0_s + H_HALF, {vec(lambda i: f'x_{i} + H_HALF * a{i}')}, u{k}, m)",
+        f"    {names('c')} = F{k}(t0_s + H_HALF, {vec(lambda i: f'x_{i} + H_HALF * b{i}')}, u{k}, m)",
+        f"    {names('d')} = F{k}(t0_s + H_S, {vec(lambda i: f'x_{i} + H_S * c{i}')}, u{k}, m)",
+        f"    xn = {vec(lambda i: f'x_{i} + H_SIXTH * (a{i} + 2.0 * b{i} + 2.0 * c{i} + d{i})')}",
+    ]
