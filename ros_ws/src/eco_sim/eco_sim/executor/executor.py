@@ -195,7 +195,7 @@ class DeterministicExecutor:
         ctx = self.ctx
         ctx.set_source_state("driver", value)
         # The new source state shows in the outputs at t_k (function blocks recomputed), so that
-        # step k integrates with it. Simulator has no public hook for this yet.
+        # step k integrates with it.
         self.sim.refresh_outputs(ctx)
         self.driver.publish(ctx, stamp_of(ctx.time_ns), self.digest)
 
