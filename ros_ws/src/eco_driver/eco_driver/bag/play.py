@@ -119,6 +119,12 @@ def play(args) -> int:
             if not args.loop:
                 break
     finally:
+        from rclpy.duration import Duration
+        for p in pubs.values():                 # let the last messages leave before the node goes
+            try:
+                p.wait_for_all_acked(Duration(seconds=2.0))
+            except Exception:
+                pass
         node.destroy_node()
         if rclpy.ok():
             rclpy.shutdown()
