@@ -1,7 +1,7 @@
 """Step-size convergence (convergence.yaml): errors against a 0.1 ms reference.
 
 Asserts that the error falls with a 4x smaller step in every case and quantity, that the default
-step (1 ms) meets the stated bounds (docstring of eco_sim.validation.convergence.step_convergence),
+step (2 ms) meets the stated bounds (docstring of eco_sim.validation.convergence.step_convergence),
 and that the pull-away converges at first order (the zero-order hold between blocks makes the
 coupled scheme O(h); observed order between 0.8 and 1.5).
 """
@@ -14,7 +14,7 @@ def test_errors_fall_with_step_and_meet_bounds_at_default(validation_result):
     failed = [f"{c.name}: {c.value_text()} (limit {c.limit_text()})" for c in r.failures]
     assert not failed, "\n".join(failed)
     assert len(r.checks) == 16
-    assert r.meta["default_step_s"] == 0.001
+    assert r.meta["default_step_s"] == 0.002
     assert r.meta["largest_step_within_bounds_s"] >= r.meta["default_step_s"]
 
 
