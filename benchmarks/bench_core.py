@@ -69,8 +69,8 @@ def main(argv=None) -> list[str]:
     p.add_argument("--repeat", type=int, default=1)
     args = p.parse_args(argv)
     lines = [_line("core mixed_600s default step", bench(args.scenario, args.step, args.repeat))]
-    if args.step is None:
-        lines.append(_line("core mixed_600s 2 ms step", bench(args.scenario, 0.002, args.repeat)))
+    if args.step is None:  # for comparison: the finest step the report's subsystem tests used
+        lines.append(_line("core mixed_600s 1 ms step", bench(args.scenario, 0.001, args.repeat)))
     for line in lines:
         print(line, flush=True)
     return lines

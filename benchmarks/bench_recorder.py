@@ -88,7 +88,7 @@ def run(compression: str, messages, sim_seconds: float) -> dict:
         shutil.rmtree(tmp, ignore_errors=True)
 
 
-def main() -> dict:
+def main(argv=None) -> dict:
     sim_seconds = 60.0
     messages = _messages(sim_seconds)
     results = {}
