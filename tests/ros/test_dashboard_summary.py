@@ -5,7 +5,7 @@ import json
 import re
 import sys
 
-from eco_sim.nodes.standard import MPG_TIMES_L_100KM
+from eco_sim.fuel_economy import MPG_US_TIMES_L_PER_100KM
 
 
 def test_summary_printed_from_dds_matches_the_run(rt, tmp_path):
@@ -30,4 +30,4 @@ def test_summary_printed_from_dds_matches_the_run(rt, tmp_path):
     assert re.search(rf"distance\s+{distance:.1f} m", out), out
     assert re.search(rf"fuel used\s+{fuel_l:.4f} L", out), out
     assert re.search(rf"consumption\s+{l_100km:.2f} L/100 km", out), out
-    assert re.search(rf"economy\s+{MPG_TIMES_L_100KM / l_100km:.2f} mpg", out), out
+    assert re.search(rf"economy\s+{MPG_US_TIMES_L_PER_100KM / l_100km:.2f} mpg", out), out

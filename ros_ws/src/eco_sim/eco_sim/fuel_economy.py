@@ -10,6 +10,8 @@ import math
 
 METRES_PER_MILE = 1609.344
 LITRES_PER_US_GALLON = 3.785411784
+MPG_US_TIMES_L_PER_100KM = 100_000.0 / METRES_PER_MILE * LITRES_PER_US_GALLON
+"""US mpg = this / (L/100 km), about 235.2."""
 
 
 def l_per_100km(fuel_l: float, distance_m: float) -> float:
@@ -34,3 +36,10 @@ def instantaneous_l_per_100km(speed_m_s: float, fuel_rate_kg_s: float, fuel_dens
 def instantaneous_mpg_us(speed_m_s: float, fuel_rate_kg_s: float, fuel_density_kg_l: float) -> float:
     """Eq 25's η = ẋ ρ_f / ḟ in US miles per gallon."""
     return mpg_us(fuel_rate_kg_s / fuel_density_kg_l, abs(speed_m_s))
+
+
+def mpg_us_from_l_per_100km(l_100km: float) -> float:
+    """The same economy in US mpg; ``inf`` for no fuel, ``nan`` stays ``nan``."""
+    if math.isnan(l_100km):
+        return math.nan
+    return math.inf if l_100km == 0.0 else MPG_US_TIMES_L_PER_100KM / l_100km

@@ -34,24 +34,13 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
-M_PER_MILE = 1609.344
-L_PER_US_GALLON = 3.785411784
-MPG_TIMES_L_100KM = 100_000.0 / M_PER_MILE * L_PER_US_GALLON   # mpg = this / (L/100 km)
+from eco_sim.fuel_economy import l_per_100km, mpg_us_from_l_per_100km
+
 RAD_S_TO_RPM = 60.0 / (2.0 * math.pi)
 MIN_SPEED_M_S = 0.1
 MIN_DISTANCE_M = 1.0
 
 JOINTS = ("engine", "gearbox_output", "wheel")
-
-
-def l_100km_from(fuel_l: float, distance_m: float) -> float:
-    return fuel_l / distance_m * 100_000.0
-
-
-def mpg_from_l_100km(l_100km: float) -> float:
-    if math.isnan(l_100km):
-        return math.nan
-    return math.inf if l_100km == 0.0 else MPG_TIMES_L_100KM / l_100km
 
 
 def stamp_of(time_ns: int) -> Time:
@@ -153,14 +142,14 @@ class StandardOutputs:
         rate_l_s = sig[i["fuel_rate"]] * self.inv_density
         d.fuel_rate_l_h = rate_l_s * 3600.0
         d.instant_l_100km = rate_l_s / v * 100_000.0 if v >= MIN_SPEED_M_S else math.nan
-        d.instant_mpg = mpg_from_l_100km(d.instant_l_100km)
+        d.instant_mpg = mpg_us_from_l_per_100km(d.instant_l_100km)
         fuel_l = sig[i["fuel_l"]]
         distance = sig[i["x"]] - self.x0
         d.fuel_used_l = fuel_l
         d.distance_m = distance
-        d.average_l_100km = l_100km_from(fuel_l, distance) if distance >= MIN_DISTANCE_M \
+        d.average_l_100km = l_per_100km(fuel_l, distance) if distance >= MIN_DISTANCE_M \
             else math.nan
-        d.average_mpg = mpg_from_l_100km(d.average_l_100km)
+        d.average_mpg = mpg_us_from_l_per_100km(d.average_l_100km)
         d.elapsed_s = t_ns * 1e-9
         self._out("/dashboard", d, hook)
 
