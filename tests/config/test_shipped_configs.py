@@ -15,13 +15,15 @@ from eco_sim.config.loader import EXTENDS, load, load_yaml, parse, reachable_dat
 from eco_sim.config.scenario import Scenario, load_scenario
 from eco_sim.errors import ConfigError
 from eco_sim.models.parameters import (FUEL_TEST_GEAR_RATIOS, LONG_GEAR_RATIOS, SHORT_GEAR_RATIOS,
-                                       EngineParams, GearboxParams, RoadParams, VehicleParams)
+                                       EngineParams, GearboxParams, RoadParams, TyreParams,
+                                       VehicleParams)
 
 CONFIG = Path(__file__).resolve().parents[2] / "config"
 
 SCHEMA_OF_FOLDER = {
     "engines": EngineParams,
     "gearsets": GearboxParams,
+    "tyres": TyreParams,
     "roads": RoadParams,
     "vehicles": VehicleParams,
     "scenarios": Scenario,
@@ -90,12 +92,20 @@ def _merged(schema, raw, base_dir):
 
 
 def _expand(value, base_dir):
-    if isinstance(value, str):
-        path = base_dir / value
-        return _merged(None, load_yaml(path), path.parent)
+    if isinstance(value, str):  # a sub-system in a file of its own
+        return _subsystem_file(base_dir / value)
     if isinstance(value, dict) and EXTENDS in value:
         return _merged(None, value, base_dir)
     return dict(value) if isinstance(value, dict) else value
+
+
+def _subsystem_file(path):
+    raw = load_yaml(path)
+    if EXTENDS in raw:
+        base = _subsystem_file(path.parent / raw[EXTENDS])
+        base.update({k: v for k, v in raw.items() if k != EXTENDS})
+        return base
+    return dict(raw)
 
 
 @pytest.mark.parametrize("path", [p for _, p in ALL_YAML], ids=lambda p: p.name)
