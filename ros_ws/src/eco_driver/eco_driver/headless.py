@@ -2,7 +2,10 @@
 
 :func:`follow_cycle` runs the scenario's vehicle on its road with a
 :class:`~eco_sim.models.vehicle.DriverInputBlock` whose pedals the cycle follower sets once per
-control period, exactly as the follower node does through the ROS sim in lockstep. It is what the
+control period, exactly as the follower node does through the ROS sim in lockstep: the new pedals
+show in the outputs at t_k before step k (``Simulator.refresh_outputs``, as the executor's latch
+does), so with the sim's lockstep period equal to the follower's control period the ROS drive and
+this one are the same to the last bit. It is what the
 tests and ``make run``-style summaries use when they need the follower's numbers fast.
 """
 
@@ -66,6 +69,7 @@ def follow_cycle(scenario: Scenario, cycle: DriveCycle, gains: FollowerGains = F
         cmd = follower.command(ctx.time_ns, ctx.signals[i_speed], ctx.signals[i_engine])
         commands.append((ctx.step, cmd))
         ctx.set_source_state(DRIVER, driver_state(cmd))
+        sim.refresh_outputs(ctx)        # step k integrates with the new pedals, as the executor does
         sim.advance(ctx, min(period_steps, n_steps - ctx.step))
         if progress is not None:
             progress(ctx.time_ns * 1e-9, cycle.duration_s)

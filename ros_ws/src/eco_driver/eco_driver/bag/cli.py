@@ -46,12 +46,36 @@ def cmd_info(args) -> int:
     cfg, source = config_of(c)
     if cfg:
         from eco_driver.bag.run_config import dump
-        print(f"config:    from {source}, sha256 {dump(cfg)[1][:16]}")
+        if "sha256" in cfg:      # the sim's own: check the hash it carries
+            from eco_sim.executor.run_config import config_sha256
+            # the keys config_of adds from the recorder's notes are not the sim's
+            ok = config_sha256({k: v for k, v in cfg.items()
+                                if k not in ("recorder_notes", "driver")}) == cfg["sha256"]
+            print(f"config:    from {source}, sha256 {cfg['sha256'][:16]} "
+                  f"({'matches its content' if ok else 'DOES NOT MATCH its content'})")
+            if not ok:
+                c.problems.append(f"{source}: sha256 does not match the configuration's content")
+        else:
+            print(f"config:    from {source}, sha256 {dump(cfg)[1][:16]}")
         if "scenario" in cfg:
             print(f"  scenario {cfg['scenario']['path']} {' '.join(cfg['scenario'].get('overrides', []))}")
-        print(f"  step     {cfg.get('step_ns')} ns; driver: {cfg.get('driver') or '-'}")
+        ex = cfg.get("executor")
+        if ex:
+            print(f"  sim      step {ex.get('step_ns')} ns, {ex.get('mode')}, publish every "
+                  f"{ex.get('publish_every_steps')} steps"
+                  + (f", lockstep period {ex.get('lockstep_period_steps')} steps"
+                     if ex.get("lockstep") else ""))
+            params = cfg.get("sim_params") or {}
+            if isinstance(params, dict) and params.get("path"):
+                print(f"  params   {params['path']}")
+        else:
+            print(f"  step     {cfg.get('step_ns')} ns")
+        print(f"  driver   {cfg.get('driver') or '-'}")
         git = cfg.get("git", {})
         print(f"  git      {git.get('revision')}{' (dirty)' if git.get('dirty') else ''}")
+        versions = cfg.get("package_versions") or {}
+        if versions:
+            print("  versions " + ", ".join(f"{k} {v}" for k, v in sorted(versions.items()) if v))
     dash = c.by_topic("/dashboard")
     if dash:
         try:

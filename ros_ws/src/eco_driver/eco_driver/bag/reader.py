@@ -169,15 +169,27 @@ def flatten(obj, prefix: str = "") -> dict:
 
 
 def config_of(contents: BagContents) -> tuple[dict | None, str | None]:
-    """(configuration dict, source) from /eco_sim/config, else /eco_record/config."""
+    """(configuration dict, source): the sim's /eco_sim/config when the bag has it, with the
+    recorder's notes from /eco_record/config added under ``recorder_notes`` (``driver``,
+    ``recorder``) and ``driver`` filled from them; else /eco_record/config alone."""
     from eco_driver.bag.run_config import CONFIG_TOPIC, SIM_CONFIG_TOPIC
 
     decode = decoder(contents)
+    found = {}
     for topic in (SIM_CONFIG_TOPIC, CONFIG_TOPIC):
         msgs = contents.by_topic(topic)
         if msgs:
             try:
-                return yaml.safe_load(decode(topic, msgs[-1][3]).data), topic
+                found[topic] = yaml.safe_load(decode(topic, msgs[-1][3]).data)
             except Exception as e:
                 contents.problems.append(f"{topic}: configuration unreadable: {e}")
+    sim, rec = found.get(SIM_CONFIG_TOPIC), found.get(CONFIG_TOPIC)
+    if isinstance(sim, dict):
+        cfg = dict(sim)
+        if isinstance(rec, dict):
+            cfg["recorder_notes"] = {"driver": rec.get("driver", ""), "recorder": rec.get("recorder", {})}
+            cfg.setdefault("driver", rec.get("driver", ""))
+        return cfg, SIM_CONFIG_TOPIC
+    if rec is not None:
+        return rec, CONFIG_TOPIC
     return None, None

@@ -1,12 +1,14 @@
 """``eco-bag verify``: re-simulate a recorded drive and compare every recorded output.
 
-The bag holds the run's configuration (/eco_sim/config from the sim, or /eco_record/config from
-the recorder: the scenario and every file it references, with the overrides) and the pedals the sim
+The bag holds the run's configuration (/eco_sim/config from the sim: the scenario and every file it
+references, the overrides and the params file's text; else /eco_record/config from the recorder,
+for bags of a sim that did not publish it) and the pedals the sim
 actually applied (/driver/pedal_applied, published whenever the latched demand changed and at every
 publication). Verify rebuilds the sim in-process — the same components on the same
 :class:`~eco_sim.executor.executor.DeterministicExecutor`, an external driver — and steps it,
 setting at each step the newest applied demand recorded for a step at or before it, and
-publishing at exactly the steps the recording has sim outputs for (the joint-state positions are
+publishing at exactly the steps the recording has sim outputs for (the executor's replay API:
+``eco_sim.executor.cli.build_replay``, ``apply_driver_state``, ``advance``, ``publish_state``) (the joint-state positions are
 integrated between publications). Each output message is serialized and compared, byte for byte,
 with the recorded one of the same topic and step. It prints "identical", or the first differing
 step, topic and field with both values.
@@ -77,12 +79,27 @@ def verify(args) -> int:
 
     with tempfile.TemporaryDirectory(prefix="eco-verify-") as tmp:
         scenario_path = materialize(cfg, Path(tmp))
-        from eco_driver.nodes.params import repo_root
-        params = args.config or cfg.get("sim_params") or str(repo_root() / "config" / "ros" / "eco_sim.yaml")
+        params = args.config or _params_file(cfg, Path(tmp))
         result = _resimulate(scenario_path, cfg["scenario"].get("overrides", []), params, inputs,
                              outputs, publish_steps, decode)
     print(result)
     return 0 if result.startswith("identical") else 1
+
+
+def _params_file(cfg: dict, into: Path) -> str:
+    """The sim's ROS params file: the text the sim recorded (/eco_sim/config ``sim_params``)
+    written at its relative path under ``into``, else a recorded path, else the repository's."""
+    from eco_driver.nodes.params import repo_root
+
+    recorded = cfg.get("sim_params")
+    if isinstance(recorded, dict) and "text" in recorded:
+        target = into / recorded.get("path", "eco_sim.yaml")
+        target.parent.mkdir(parents=True, exist_ok=True)
+        target.write_text(recorded["text"])
+        return str(target)
+    if isinstance(recorded, str):
+        return recorded
+    return str(repo_root() / "config" / "ros" / "eco_sim.yaml")
 
 
 def _resimulate(scenario_path, overrides, params_file, inputs, outputs, publish_steps, decode) -> str:
@@ -90,58 +107,30 @@ def _resimulate(scenario_path, overrides, params_file, inputs, outputs, publish_
     from rclpy.serialization import serialize_message
 
     from eco_sim.config.scenario import load_scenario
-    from eco_sim.executor.cli import SIM_NODE, _overrides, component_classes
-    from eco_sim.executor.executor import DeterministicExecutor
-    from eco_sim.executor.settings import SimSettings, declare_settings
-    from eco_sim.models.vehicle import DriverInputBlock
-    from eco_sim.nodes.driver import DriverNode
+    from eco_sim.executor.cli import build_replay
 
     scenario = load_scenario(scenario_path, overrides)
     captured: dict[str, list[bytes]] = defaultdict(list)
 
-    class Hook:
-        rows: dict = {}
-
-        def __call__(self, topic, msg):
-            captured[topic].append(serialize_message(msg))
+    def hook(topic, msg):
+        captured[topic].append(serialize_message(msg))
 
     context = rclpy.Context()
     rclpy.init(args=["verify", "--ros-args", "--params-file", str(params_file)], context=context)
     nodes = []
     try:
-        node = rclpy.create_node(SIM_NODE + "_verify", context=context)
-        nodes.append(node)
-        declare_settings(node)
-        defaults = {f: getattr(scenario.vehicle, f) for f in
-                    ("engine", "clutch", "gearbox", "wheel", "tyre", "brake", "body", "controller")}
-        defaults["road"] = scenario.road
-        components = []
-        for cls in component_classes():
-            mine = {s: defaults[s] for s in cls.sections}
-            comp = cls(defaults, parameter_overrides=_overrides(mine), context=context)
-            nodes.append(comp)
-            components.append(comp)
-        gear = next(x for x in components if "gearbox" in x.sections).get_parameter("gearbox.initial_gear").value
-        driver = DriverNode(DriverInputBlock("driver", gear=gear), context=context)
-        nodes.append(driver)
-        settings = SimSettings.from_node(node, step_ns=scenario.step_ns, substeps=scenario.substeps,
-                                         duration_s=scenario.duration_s)
-        ex = DeterministicExecutor(node, components + [driver], driver, settings,
-                                   base_dir=os.path.dirname(os.path.abspath(params_file)),
-                                   external=True, digest=Hook())
+        ex = build_replay(scenario, params_file, context=context, digest=hook, nodes=nodes)
         last_step = max(publish_steps[-1], inputs[-1][0])
         publish_set = set(publish_steps) | {0}    # the executor always publishes at step 0
         j = 0
         current = None
         compared = 0
-        ctx = ex.ctx
-        while ctx.step <= last_step:
-            k = ctx.step
+        while ex.step <= last_step:
+            k = ex.step
             # the sim publishes at step k before it latches the demand for step k
             if k in publish_set:
                 captured.clear()
-                ex._published_step = -1
-                ex.publish_all()
+                ex.publish_state()
                 for topic, recorded in sorted(outputs.get(k, {}).items()):
                     if topic == APPLIED:
                         continue
@@ -162,10 +151,10 @@ def _resimulate(scenario_path, overrides, params_file, inputs, outputs, publish_
             value = inputs[j - 1][1] if j else None
             if value is not None and value != current:
                 current = value
-                ex._apply(value)
+                ex.apply_driver_state(value)
             if k == last_step:
                 break
-            ex.sim.advance(ctx, 1)
+            ex.advance(1)
         return f"identical: {compared} messages on {len({t for s in outputs.values() for t in s}) - 1} topics over steps 0..{last_step}"
     finally:
         for n in reversed(nodes):

@@ -5,17 +5,29 @@ ROS parameters:
 * ``cycle`` (string, default: config/cycles/udds.csv) — speed trace ``time_s,speed_mps``
 * ``gains`` (string, default: config/drivers/cycle_follower.yaml) — FollowerGains YAML
 * ``vehicle`` (string, default: config/vehicles/eco_academy_table3.yaml) — the car (for feed-forward)
-* ``exit_at_end`` (bool, default: true) — exit when the trace ends (after a safe stop)
+* ``exit_at_end`` (bool, default: true) — exit when the drive ends (after a safe stop)
+* ``duration_s`` (double, default: 0) — drive this much of the trace [s]; 0 = all of it
+* ``progress`` (int, default: 10) — print a progress line every this many percent of the drive;
+  0 = none
+* ``summary`` (string, default: "") — write the drive's summary as JSON to this file
 
-Subscribes ``/vehicle/state`` and ``/drivetrain/state``, joins them by ``step`` and, for each
-step k at sim time t whose state both delivered, publishes the command for the period starting
-at k on /driver/pedal_demand (``step`` = k, stamp = t): in lockstep mode that is the command the
-sim waits for. Commands are issued once per ``control_period_s`` of sim time. At the end it logs
-and prints the trace error (RMS and max |v_ref − v|).
+Subscribes ``/vehicle/state``, ``/drivetrain/state`` and ``/dashboard``, joins them by ``step``
+and, for each step k at sim time t whose state all delivered, publishes the command for the period
+starting at k on /driver/pedal_demand (``step`` = k, stamp = t): in lockstep mode that is the
+command the sim waits for. A new command is computed once per ``control_period_s`` of sim time (the
+last one is repeated at the publications between), so with the sim's lockstep period equal to the
+control period (``sim --lockstep --lockstep-period 0.1``) the drive is the headless
+:func:`eco_driver.headless.follow_cycle` one.
+
+At the end it prints the summary: distance, time and fuel from the last ``/dashboard`` (L/100 km,
+US mpg) and the trace error (RMS and max |v_ref − v| over the commands), one ``key: value`` per
+line after a ``drive summary`` line.
 """
 
 from __future__ import annotations
 
+import json
+import math
 import sys
 
 from eco_driver.command import PedalCommand
@@ -25,9 +37,39 @@ from eco_driver.nodes.common import (COMMAND_QOS, DRIVETRAIN_STATE_TOPIC, NS_PER
                                      pedal_demand, spin, stamp_ns)
 from eco_driver.nodes.params import config_path, declare
 
+DASHBOARD_TOPIC = "/dashboard"
+
+
+def drive_summary(cycle_name: str, follower: CycleFollower, dashboard) -> dict:
+    """The figures of a drive: the follower's trace error and the last dashboard's fuel economy."""
+    from eco_sim.fuel_economy import l_per_100km, mpg_us
+
+    err = follower.error
+    out = {"cycle": cycle_name, "rms_error_m_s": err.rms_m_s, "max_error_m_s": err.max_abs_m_s,
+           "max_error_at_s": err.max_at_s, "commands": err.count}
+    if dashboard is not None:
+        d = dashboard
+        out.update(distance_m=d.distance_m, time_s=d.elapsed_s, fuel_l=d.fuel_used_l,
+                   l_per_100km=l_per_100km(d.fuel_used_l, d.distance_m),
+                   mpg_us=mpg_us(d.fuel_used_l, d.distance_m), step=int(d.step))
+    return out
+
+
+def format_summary(s: dict) -> str:
+    lines = [f"drive summary ({s['cycle']}):"]
+    if "distance_m" in s:
+        lines += [f"  distance:       {s['distance_m'] / 1000:.3f} km",
+                  f"  time:           {s['time_s']:.1f} s (sim)",
+                  f"  fuel:           {s['fuel_l']:.3f} L",
+                  f"  consumption:    {s['l_per_100km']:.2f} L/100 km",
+                  f"  economy:        {s['mpg_us']:.1f} mpg (US)"]
+    lines += [f"  trace error:    RMS {s['rms_error_m_s']:.3f} m/s, max {s['max_error_m_s']:.3f} m/s "
+              f"at t = {s['max_error_at_s']:.1f} s ({s['commands']} commands)"]
+    return "\n".join(lines)
+
 
 def main(args=None) -> int:
-    from eco_msgs.msg import DrivetrainState, PedalDemand, VehicleState
+    from eco_msgs.msg import Dashboard, DrivetrainState, PedalDemand, VehicleState
     from rclpy.node import Node
 
     from eco_sim.config.loader import load
@@ -39,7 +81,12 @@ def main(args=None) -> int:
     cycle_file = declare(node, "cycle", "config/cycles/udds.csv", "drive cycle CSV (time_s,speed_mps)")
     gains_file = declare(node, "gains", "config/drivers/cycle_follower.yaml", "follower gains YAML")
     vehicle_file = declare(node, "vehicle", "config/vehicles/eco_academy_table3.yaml", "vehicle YAML")
-    exit_at_end = declare(node, "exit_at_end", True, "exit when the trace ends")
+    exit_at_end = declare(node, "exit_at_end", True, "exit when the drive ends")
+    duration_s = declare(node, "duration_s", 0.0, "drive this much of the trace [s]; 0 = all",
+                         low=0.0, high=1e6)
+    progress_pct = declare(node, "progress", 10, "progress line every N % of the drive; 0 = none",
+                           low=0, high=100)
+    summary_file = declare(node, "summary", "", "write the drive summary as JSON to this file")
     cycle = DriveCycle.from_csv(config_path(cycle_file))
     gains = load_gains(config_path(gains_file))
     vehicle = load(VehicleParams, config_path(vehicle_file))
@@ -48,31 +95,50 @@ def main(args=None) -> int:
                              initial_gear=vehicle.gearbox.initial_gear)
     pub = node.create_publisher(PedalDemand, PEDAL_DEMAND_TOPIC, COMMAND_QOS)
     period_ns = int(round(gains.control_period_s * NS_PER_S))
-    end_ns = int(round(cycle.duration_s * NS_PER_S))
-    state = {"done": False, "next_ns": None, "step": 0, "t": 0, "cmd": None}
+    drive_s = min(duration_s, cycle.duration_s) if duration_s > 0.0 else cycle.duration_s
+    end_ns = int(round(drive_s * NS_PER_S))
+    state = {"done": False, "next_ns": None, "step": 0, "t": 0, "cmd": None, "dash": None,
+             "next_pct": progress_pct}
 
     def ready(step, msgs):
         vs, ds = msgs[VEHICLE_STATE_TOPIC], msgs[DRIVETRAIN_STATE_TOPIC]
+        state["dash"] = msgs[DASHBOARD_TOPIC]
         t = stamp_ns(vs.header.stamp)
         if state["next_ns"] is None or t >= state["next_ns"] or t < state["next_ns"] - period_ns:
             state["cmd"] = follower.command(t, vs.speed_m_s, ds.engine_speed_rad_s)
             state["next_ns"] = t + period_ns
         pub.publish(pedal_demand(state["cmd"], step, t))
         state.update(step=step, t=t)
+        if progress_pct and end_ns and t * 100 >= state["next_pct"] * end_ns:
+            d = state["dash"]
+            err = follower.error
+            print(f"cycle follower {cycle.name}: {100 * t // end_ns:3d} %  t = {t / NS_PER_S:7.1f} s  "
+                  f"v = {vs.speed_m_s * 3.6:5.1f} km/h (trace {cycle.speed_at(t / NS_PER_S) * 3.6:5.1f})  "
+                  f"{d.distance_m / 1000:6.2f} km  {d.fuel_used_l:.3f} L  RMS error {err.rms_m_s:.3f} m/s",
+                  flush=True)
+            while state["next_pct"] * end_ns <= t * 100:
+                state["next_pct"] += progress_pct
         if t >= end_ns:
             state["done"] = True
 
-    join = StepJoin((VEHICLE_STATE_TOPIC, DRIVETRAIN_STATE_TOPIC), ready)
-    node.create_subscription(VehicleState, VEHICLE_STATE_TOPIC, lambda m: join.add(VEHICLE_STATE_TOPIC, m), STATE_QOS)
-    node.create_subscription(DrivetrainState, DRIVETRAIN_STATE_TOPIC,
-                             lambda m: join.add(DRIVETRAIN_STATE_TOPIC, m), STATE_QOS)
-    node.get_logger().info(f"cycle follower: {cycle.name}, {cycle.duration_s:.0f} s, {cycle.distance_m() / 1000:.2f} km")
+    topics = (VEHICLE_STATE_TOPIC, DRIVETRAIN_STATE_TOPIC, DASHBOARD_TOPIC)
+    join = StepJoin(topics, ready)
+    for topic, msg_type in zip(topics, (VehicleState, DrivetrainState, Dashboard)):
+        node.create_subscription(msg_type, topic, lambda m, t=topic: join.add(t, m), STATE_QOS)
+    node.get_logger().info(f"cycle follower: {cycle.name}, {drive_s:.0f} s of {cycle.duration_s:.0f} s, "
+                           f"{cycle.distance_m() / 1000:.2f} km in all")
 
     def on_exit():
         cmd = (state["cmd"] or PedalCommand()).safe_stop()
         pub.publish(pedal_demand(cmd, state["step"], state["t"]))
         flush_publisher(node, pub)
+        summary = drive_summary(cycle.name, follower, state["dash"])
         print(f"cycle follower {cycle.name}: {follower.error.summary()}", flush=True)
+        print(format_summary(summary), flush=True)
+        if summary_file:
+            with open(summary_file, "w") as f:
+                json.dump({k: (v if not isinstance(v, float) or math.isfinite(v) else None)
+                           for k, v in summary.items()}, f, indent=1, sort_keys=True)
 
     return spin(node, until=lambda: exit_at_end and state["done"], on_exit=on_exit)
 

@@ -8,8 +8,15 @@ Topic selection: the TOPICs given, or all (``-a``, the default with no TOPIC), f
 ``--include``/``-e`` and ``--exclude``/``-x`` regular expressions (Python ``re.search``);
 ``/rosout`` and ``/parameter_events`` only when named. New topics are picked up as they appear.
 Subscriptions are raw (serialized bytes as received) and reliable; transient-local if the
-publishers are (e.g. /eco_sim/config). See :mod:`eco_driver.bag.recording` for the order and time
-rules, :mod:`eco_driver.bag.run_config` for the configuration recorded on /eco_record/config.
+publishers are, and always for /eco_sim/config. See :mod:`eco_driver.bag.recording` for the order
+and time rules.
+
+Configuration: the sim publishes its own on /eco_sim/config (scenario files and overrides, params
+file, executor settings, versions, git revision, sha256: :mod:`eco_sim.executor.run_config`); the
+recorder records it, and writes its own notes on /eco_record/config (:mod:`eco_driver.bag.run_config`:
+``--driver`` text, the recorder's settings, and ``--scenario``/``--set`` when given, which a bag of
+a sim that does not publish its configuration needs for verify). ``eco-bag info`` and ``verify``
+use /eco_sim/config when the bag has it, the recorder's notes otherwise (and for the driver text).
 
 Ctrl-C or SIGTERM: the signal only sets a flag; the main loop then writes what is buffered,
 finishes the MCAP file and writes metadata.yaml, and exits 0. A bag that exists already or a
@@ -25,9 +32,11 @@ import sys
 import time
 from pathlib import Path
 
+import yaml
+
 from eco_driver.bag import BagError
 from eco_driver.bag.recording import StepOrderedRecorder
-from eco_driver.bag.run_config import CONFIG_TOPIC, dump, run_config
+from eco_driver.bag.run_config import CONFIG_TOPIC, SIM_CONFIG_TOPIC, dump, run_config
 from eco_driver.bag.writer import COMPRESSIONS, BagWriter, check_new_bag_path
 from eco_driver.nodes.params import repo_root
 
@@ -51,7 +60,21 @@ KNOWN_TOPICS = {
     "/driver/pedal_demand": "eco_msgs/msg/PedalDemand",
     "/driver/pedal_applied": "eco_msgs/msg/PedalDemand",
     "/joy": "sensor_msgs/msg/Joy",
+    SIM_CONFIG_TOPIC: "std_msgs/msg/String",
 }
+
+#: Published once, transient local (the sim's run configuration): always subscribed transient
+#: local, so the copy the sim published before the recorder matched is delivered too.
+LATCHED_TOPICS = {SIM_CONFIG_TOPIC}
+
+#: ``offered_qos_profiles`` of a transient-local topic in metadata.yaml (rosbag2's layout), so
+#: ``ros2 bag play`` and ``rosbags`` re-offer it latched.
+_INFINITE = {"sec": 9223372036, "nsec": 854775807}
+TRANSIENT_LOCAL_QOS = yaml.safe_dump([{
+    "history": "keep_last", "depth": 1, "reliability": "reliable", "durability": "transient_local",
+    "deadline": _INFINITE, "lifespan": _INFINITE, "liveliness": "automatic",
+    "liveliness_lease_duration": _INFINITE, "avoid_ros_namespace_conventions": False}],
+    sort_keys=False)
 
 
 def parse_args(argv):
@@ -161,12 +184,13 @@ def main(argv=None) -> int:
                     node.get_logger().warning(f"{topic} has type {type_name}, not the documented "
                                               f"{KNOWN_TOPICS[topic]}; recording it as {type_name}")
                 infos = node.get_publishers_info_by_topic(topic)
-                latched = any(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
+                latched = topic in LATCHED_TOPICS or any(
+                    i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
                 qos = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,
                                  durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
                 try:
                     msg_type = _import_type(type_name)
-                    rec.add_topic(topic, type_name, "transient_local" if latched else "")
+                    rec.add_topic(topic, type_name, TRANSIENT_LOCAL_QOS if latched else "")
                 except (BagError, ImportError, AttributeError) as e:
                     node.get_logger().warning(f"not recording {topic}: {e}")
                     subs[topic] = None

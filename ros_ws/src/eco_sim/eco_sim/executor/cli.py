@@ -19,7 +19,15 @@ params file's and the driver is external.
 
 ``--realtime [FACTOR]``: pace at FACTOR sim seconds per wall second (default 1). ``--duration``:
 sim seconds to run (default: the scenario's, else ``duration_s``; 0 = until Ctrl-C).
-``--lockstep``: wait for an external controller each control period. ``--paused``: start paused.
+``--lockstep``: wait for an external controller each control period (``--lockstep-period S``: its
+length in sim seconds, a whole number of steps). ``--set KEY=VALUE`` (repeatable, with
+``--scenario``): override a scenario field, as ``eco-sim run --set`` does (``duration_s=120``).
+``--paused``: start paused.
+
+At start the sim publishes its run configuration once on ``/eco_sim/config`` (std_msgs/String,
+YAML, transient local, depth 1: scenario files and overrides, params file, executor settings,
+package versions, git revision, sha256; :mod:`eco_sim.executor.run_config`), which ``eco-record``
+records and ``eco-bag verify`` re-simulates from.
 ``--wait-for TOPIC``: before step 0 wait up to 10 s for a subscriber on TOPIC (so a separate
 process, e.g. ``dashboard_summary``, sees the whole drive). ``--summary PATH``: write the final step, every signal and the counters as JSON; with ``--digest``
 also SHA-256 digests of every published message (the determinism tests use this).
@@ -36,6 +44,7 @@ import sys
 import rclpy
 from rclpy.parameter import Parameter
 
+from eco_sim.config.scenario import seconds_to_ns
 from eco_sim.errors import EcoSimError
 from eco_sim.executor.executor import DeterministicExecutor, Digest
 from eco_sim.executor.settings import SimSettings, declare_settings
@@ -70,6 +79,11 @@ def parse_args(argv):
     p.add_argument("--publish-period", type=float, metavar="S",
                    help="DDS publication period in sim seconds (0: every step)")
     p.add_argument("--lockstep-timeout", type=float, metavar="S")
+    p.add_argument("--lockstep-period", type=float, metavar="S",
+                   help="lockstep control period in sim seconds (a whole number of steps; "
+                        "default: lockstep_period_steps)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="with --scenario: override a scenario field (e.g. duration_s=120)")
     p.add_argument("--miss-policy", choices=("hold", "brake"))
     p.add_argument("--wait-for", metavar="TOPIC", action="append", default=[],
                    help="before step 0, wait (up to 10 s) for a subscriber on TOPIC (repeatable)")
@@ -80,7 +94,10 @@ def parse_args(argv):
     return p.parse_args(argv)
 
 
-def _overrides(sections: dict) -> list[Parameter]:
+def scenario_overrides(sections: dict) -> list[Parameter]:
+    """ROS parameter overrides ``section.field`` for every parameter of the given model sections
+    (``{"engine": EngineParams, ...}``: a scenario's values), path parameters made absolute; a
+    component created with them has the scenario's values whatever the params file says."""
     out = []
     for section, obj in sections.items():
         import dataclasses
@@ -96,6 +113,55 @@ def _overrides(sections: dict) -> list[Parameter]:
     return out
 
 
+_overrides = scenario_overrides     # the former private name
+
+
+def model_sections(scenario) -> dict:
+    """{section: parameters} of a scenario's vehicle and road, as the components take them."""
+    defaults = {f: getattr(scenario.vehicle, f) for f in
+                ("engine", "clutch", "gearbox", "wheel", "tyre", "brake", "body", "controller")}
+    defaults["road"] = scenario.road
+    return defaults
+
+
+def build_replay(scenario, params_file, *, context, digest, nodes: list) -> DeterministicExecutor:
+    """An executor for re-simulating a recorded run in-process (``eco-bag verify``).
+
+    ``scenario``: the loaded scenario (its vehicle, road, step and duration); ``params_file``:
+    the ROS params YAML of the run (the ``eco_sim`` section's settings; relative paths resolved
+    from its folder); ``context``: an initialised rclpy Context of the caller's (the nodes are
+    created in it, so a replay never touches the global context); ``digest``: the publish hook,
+    called as ``digest(topic, msg)`` for every publication; ``nodes``: every node created is
+    appended at once, so the caller destroys them in ``finally`` whatever fails.
+
+    The driver is external (a :class:`~eco_sim.models.vehicle.DriverInputBlock` starting in the
+    scenario's initial gear), as in a lockstep or external-driver run; drive it with
+    :meth:`DeterministicExecutor.apply_driver_state`, :meth:`~DeterministicExecutor.advance` and
+    :meth:`~DeterministicExecutor.publish_state`, not with ``run``.
+    """
+    from eco_sim.nodes.driver import DriverNode
+
+    node = rclpy.create_node(SIM_NODE + "_replay", context=context)
+    nodes.append(node)
+    declare_settings(node)
+    defaults = model_sections(scenario)
+    components = []
+    for cls in component_classes():
+        mine = {sec: defaults[sec] for sec in cls.sections}
+        comp = cls(defaults, parameter_overrides=scenario_overrides(mine), context=context)
+        nodes.append(comp)
+        components.append(comp)
+    gear = next(c for c in components if "gearbox" in c.sections) \
+        .get_parameter("gearbox.initial_gear").value
+    driver = DriverNode(DriverInputBlock("driver", gear=gear), context=context)
+    nodes.append(driver)
+    settings = SimSettings.from_node(node, step_ns=scenario.step_ns, substeps=scenario.substeps,
+                                     duration_s=scenario.duration_s)
+    return DeterministicExecutor(node, components + [driver], driver, settings,
+                                 base_dir=os.path.dirname(os.path.abspath(params_file)),
+                                 external=True, digest=digest)
+
+
 def sim_main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     ros_args = []
@@ -103,6 +169,9 @@ def sim_main(argv=None) -> int:
         i = argv.index("--ros-args")
         argv, ros_args = argv[:i], argv[i + 1:]
     args = parse_args(argv)
+    if args.overrides and not args.scenario:
+        print("sim: --set needs --scenario", file=sys.stderr)
+        return 2
     if not os.path.isfile(args.config):
         print(f"sim: --config {args.config}: no such file", file=sys.stderr)
         return 2
@@ -110,7 +179,7 @@ def sim_main(argv=None) -> int:
     if args.scenario:
         from eco_sim.config.scenario import load_scenario
         try:
-            scenario = load_scenario(args.scenario)
+            scenario = load_scenario(args.scenario, args.overrides)
         except EcoSimError as e:
             print(f"sim: {e}", file=sys.stderr)
             return 2
@@ -149,16 +218,16 @@ def build(args, scenario, external: bool, nodes: list):
     nodes.append(node)
     declare_settings(node)
     if scenario is not None:
-        vehicle, road = scenario.vehicle, scenario.road
+        defaults = model_sections(scenario)
     else:
         vehicle, road = VehicleParams(), RoadParams()
-    defaults = {f: getattr(vehicle, f) for f in
-                ("engine", "clutch", "gearbox", "wheel", "tyre", "brake", "body", "controller")}
-    defaults["road"] = road
+        defaults = {f: getattr(vehicle, f) for f in
+                    ("engine", "clutch", "gearbox", "wheel", "tyre", "brake", "body", "controller")}
+        defaults["road"] = road
     components = []
     for cls in component_classes():
         mine = {s: defaults[s] for s in cls.sections}
-        over = _overrides(mine) if scenario is not None else None
+        over = scenario_overrides(mine) if scenario is not None else None
         c = cls(defaults, parameter_overrides=over)
         nodes.append(c)
         components.append(c)
@@ -180,6 +249,13 @@ def build(args, scenario, external: bool, nodes: list):
         overrides["lockstep"] = True
     if args.paused:
         overrides["start_paused"] = True
+    if args.lockstep_period is not None:
+        step_ns = scenario.step_ns if scenario else seconds_to_ns(node.get_parameter("step_s").value)
+        period_ns = seconds_to_ns(args.lockstep_period)
+        if period_ns <= 0 or period_ns % step_ns:
+            raise ValueError(f"--lockstep-period {args.lockstep_period!r}: expected a whole number "
+                             f"(>= 1) of steps of {step_ns} ns")
+        overrides["lockstep_period_steps"] = period_ns // step_ns
     if args.duration is not None:
         overrides["duration_s"] = args.duration
     elif scenario is not None:
@@ -192,12 +268,35 @@ def build(args, scenario, external: bool, nodes: list):
     ex = DeterministicExecutor(node, components + [driver], driver, settings,
                                base_dir=os.path.dirname(os.path.abspath(args.config)),
                                external=external, digest=digest)
+    ex.run_config, ex.config_publisher = publish_run_config(node, args, settings, ex.mode_name(),
+                                                            external)
     node.get_logger().info(
         f"running {scenario.name if scenario else 'params-file vehicle'}: step "
         f"{settings.step_ns} ns, publish every {settings.publish_every} steps, "
         f"{ex.mode_name()}, driver "
         f"{'external (/driver/pedal_demand)' if external else 'scenario'}")
     return ex, settings
+
+
+def publish_run_config(node, args, settings, mode: str, external: bool):
+    """Publish the run's configuration once on /eco_sim/config (std_msgs/String, YAML; reliable,
+    transient local, depth 1: a late subscriber still gets it); see
+    :mod:`eco_sim.executor.run_config`. Returns (the configuration dict, the publisher: keep it
+    alive for the run, or the transient-local copy goes with it)."""
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+    from std_msgs.msg import String
+
+    from eco_sim.executor import run_config as rc
+
+    cfg = rc.sim_run_config(scenario_path=args.scenario, overrides=args.overrides,
+                            params_path=args.config,
+                            executor=rc.executor_settings(settings, mode, external))
+    qos = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
+                     reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    pub = node.create_publisher(String, rc.SIM_CONFIG_TOPIC, qos)
+    pub.publish(String(data=rc.to_yaml(cfg)))
+    return cfg, pub
 
 
 def main() -> None:

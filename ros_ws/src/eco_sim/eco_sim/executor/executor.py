@@ -132,6 +132,8 @@ class DeterministicExecutor:
         self._anchor = None
         self.latch = None
         self._sub_handle = None
+        self.run_config = None          # set by the CLI: what it published on /eco_sim/config
+        self.config_publisher = None
         self.build()
         if external:
             sub = driver.create_subscription(PedalDemand, "/driver/pedal_demand",
@@ -206,6 +208,41 @@ class DeterministicExecutor:
         self.counters["rejected_stale"] = c["stale"]
         self.counters["clamped_out_of_range"] = c["clamped"]
 
+    # -- replay (eco-bag verify): drive the diagram step by step from outside ----------------
+    @property
+    def step(self) -> int:
+        """The current step index k (the state is the one at t_k = k·h)."""
+        return self.ctx.step
+
+    @property
+    def time_ns(self) -> int:
+        """The current sim time t_k [ns]."""
+        return self.ctx.time_ns
+
+    def apply_driver_state(self, value) -> None:
+        """Use ``value`` — the driver block's state (throttle, brake, gear, clutch_override as
+        1.0/0.0, clutch), as a recorded /driver/pedal_applied gives it — from the current step on:
+        the outputs at t_k are refreshed (step k integrates with it) and /driver/pedal_applied is
+        published, exactly as when the run loop latches a demand. The latch's rules (range,
+        stale, gear) are not applied: a replay sets what the sim applied."""
+        value = tuple(float(v) for v in value)
+        self.latch.applied = self.latch.pending = value
+        self._apply(value)
+
+    def publish_state(self) -> None:
+        """Publish every topic at the current step, even if it was published at this step
+        already (a replay compares each recorded publication with a fresh one)."""
+        self._published_step = -1
+        self.publish_all()
+
+    def advance(self, steps: int = 1) -> None:
+        """Advance the diagram by ``steps`` steps: no publication, waiting or ROS spinning (the
+        joint-state positions are integrated at the next publication, as in a run)."""
+        if steps < 0:
+            raise ValueError(f"advance({steps}): expected steps >= 0")
+        if steps:
+            self.sim.advance(self.ctx, int(steps))
+
     # -- publication -----------------------------------------------------------------------
     def publish_all(self) -> None:
         ctx = self.ctx
@@ -217,8 +254,9 @@ class DeterministicExecutor:
         for c in self.components:
             c.publish(ctx, stamp, hook)
         self.standard.publish(ctx, stamp, hook)
-        if hook is not None:
-            hook.rows[ctx.step] = list(ctx.signals)
+        rows = getattr(hook, "rows", None)     # a Digest keeps the signal rows; a plain hook not
+        if rows is not None:
+            rows[ctx.step] = list(ctx.signals)
 
     def publish_diagnostics(self) -> None:
         self._sync_counters()
