@@ -23,6 +23,6 @@ substeps: 1                   # RK4 sub-steps per step
 output_decimation: 5          # headless runs write every 5th step (100 Hz)
 
 inputs:                       # none scheduled: the external driver drives
-  throttle: 0.0
-  brake: 0.0
+  throttle: 0.0               # alpha_in [-]: zero unless the external driver sets it
+  brake: 0.0                  # beta [-]: zero unless the external driver sets it
   clutch: null                # gamma: null = the vehicle controller drives the clutch
