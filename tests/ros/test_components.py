@@ -163,3 +163,13 @@ def test_algebraic_loop_through_topics_is_the_frameworks_error(ctx, rt, monkeypa
     finally:
         for c in comps:
             c.destroy_node()
+
+
+def test_sim_rejects_an_out_of_range_parameter_cleanly(rt):
+    """A ROS parameter outside its declared range stops the sim at start with exit 2 and a
+    message naming the parameter, its value and the range (not a traceback)."""
+    sim = rt.start_sim("--duration", "0.1", "--ros-args", "-p", "body.mass_kg:=-5.0")
+    code, out = rt.finish(sim, 60)
+    assert code == 2, out
+    assert "body.mass_kg" in out and "-5.0" in out and "Min: 0.0" in out
+    assert "Traceback" not in out

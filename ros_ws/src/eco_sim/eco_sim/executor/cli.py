@@ -42,6 +42,7 @@ import os
 import sys
 
 import rclpy
+from rclpy.exceptions import ParameterException
 from rclpy.parameter import Parameter
 
 from eco_sim.config.scenario import seconds_to_ns
@@ -189,7 +190,8 @@ def sim_main(argv=None) -> int:
     try:
         try:
             ex, settings = build(args, scenario, external, nodes)
-        except (EcoSimError, ValueError) as e:
+        except (EcoSimError, ValueError, ParameterException) as e:
+            # rclpy rejects a value outside a parameter's declared range when it is declared.
             print(f"sim: {args.config}: {e}", file=sys.stderr)
             return 2
         try:
