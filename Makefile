@@ -9,7 +9,8 @@ ENV := source ./env.sh
 
 help:
 	@echo "Eco Sim targets:"
-	@echo "  make run        set up, then run Eco Sim's main job (for now: a DDS round trip of eco_msgs/PedalDemand)"
+	@echo "  make run        set up, then drive UDDS with the cycle follower through the ROS sim (lockstep),"
+	@echo "                  record it to bags/, print the summary, plot and verify it (DURATION=S: first S s)"
 	@echo "  make test       set up, then run all tests (pytest over tests/, private ROS_DOMAIN_ID)"
 	@echo "  make setup      create .venv, install pinned wheels, build ros_ws, write env.sh (no-op when up to date)"
 	@echo "  make bench      run the benchmarks (benchmarks/run_all.py)"
@@ -20,7 +21,7 @@ setup:
 	@bash scripts/setup.sh
 
 run: setup
-	@$(ENV) && eco-sim-roundtrip
+	@$(ENV) && bash scripts/run_drive.sh
 
 # A test-private DDS domain per run, so parallel runs on one machine never cross-talk:
 # ECO_SIM_TEST_DOMAIN_ID if given, else derived from the shell's PID into 1..100.

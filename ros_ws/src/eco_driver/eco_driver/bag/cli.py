@@ -141,6 +141,8 @@ def cmd_csv(args) -> int:
 
 
 def cmd_plot(args) -> int:
+    """Six panels over sim time from /dashboard: speed (with the target trace if any), engine
+    speed, gear, pedals, fuel rate and fuel used, consumption; the title gives the drive's figures."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -151,8 +153,7 @@ def cmd_plot(args) -> int:
         raise BagError(f"{args.bag}: no /dashboard messages to plot")
     f = lambda k: [float(r[k]) for r in rows]  # noqa: E731
     t = f("log_time_s")
-    fig, ax = plt.subplots(6, 1, figsize=(10, 14), sharex=True)
-    ax[0].plot(t, f("speed_km_h"), label="vehicle")
+    speed = f("speed_km_h")
     trace = args.trace
     cfg, _ = config_of(c)
     if trace is None and cfg and "cycle" in str(cfg.get("driver", "")):
@@ -160,33 +161,69 @@ def cmd_plot(args) -> int:
             if word.endswith(".csv"):
                 from eco_driver.nodes.params import config_path
                 trace = config_path(word)
+    ratios = [1.6, 1, 0.7, 1, 1, 1]
+    if trace is not None:
+        ratios.insert(1, 0.7)           # the speed error under the speed
+    fig, axes = plt.subplots(len(ratios), 1, figsize=(11, 15 + 2 * (len(ratios) - 6)), sharex=True,
+                             gridspec_kw={"height_ratios": ratios})
+    ax = [axes[0]] + list(axes[len(ratios) - 5:])
+    extra = ""
     if trace is not None:
         from eco_driver.cycle_follower import DriveCycle
         cyc = DriveCycle.from_csv(trace)
-        ax[0].plot(cyc.times_s, [v * 3.6 for v in cyc.speeds_m_s], "k--", lw=0.8, label=f"trace {cyc.name}")
-    ax[0].set_ylabel("speed [km/h]")
-    ax[0].legend(loc="upper right")
-    ax[1].plot(t, f("engine_speed_rpm"))
-    ax[1].set_ylabel("engine [rev/min]")
-    ax[2].step(t, f("gear"), where="post")
-    ax[2].set_ylabel("gear")
-    ax[3].plot(t, f("throttle"), label="throttle")
-    ax[3].plot(t, f("brake"), label="brake")
-    ax[3].plot(t, f("clutch"), label="clutch", lw=0.7)
-    ax[3].set_ylabel("pedals [-]")
-    ax[3].legend(loc="upper right")
-    ax[4].plot(t, f("fuel_rate_l_h"), label="rate [L/h]")
+        t_end = t[-1]
+        ts = [x for x in cyc.times_s if x <= t_end] + ([t_end] if t_end < cyc.times_s[-1] else [])
+        ax[0].plot(ts, [cyc.speed_at(x) * 3.6 for x in ts], color="0.25", ls="--", lw=1.0,
+                   label=f"target: {cyc.name.upper()} trace", zorder=3)
+        err = [v / 3.6 - cyc.speed_at(x) for x, v in zip(t, speed)]
+        rms = math.sqrt(sum(e * e for e in err) / len(err))
+        extra = f"; trace error RMS {rms:.2f} m/s, max {max(abs(e) for e in err):.2f} m/s"
+        axes[1].plot(t, [e * 3.6 for e in err], color="tab:blue", lw=0.7)
+        axes[1].axhline(0.0, color="0.25", lw=0.6)
+        axes[1].set_ylabel("speed error\n[km/h]")
+        axes[1].set_title("speed error = actual − target", fontsize="small", loc="left")
+        axes[1].grid(True, alpha=0.3)
+    ax[0].plot(t, speed, color="tab:blue", lw=1.4, label="actual: simulated vehicle", zorder=2)
+    ax[0].set_ylabel("vehicle speed [km/h]")
+    ax[0].set_ylim(bottom=0)
+    ax[0].legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncol=2, frameon=False)
+    ax[1].plot(t, f("engine_speed_rpm"), color="tab:purple")
+    ax[1].set_ylabel("engine speed [rev/min]")
+    ax[2].step(t, f("gear"), where="post", color="tab:brown")
+    ax[2].set_ylabel("gear [-]\n(0 = neutral)")
+    ax[2].set_yticks(range(0, int(max(f("gear"))) + 1))
+    ax[3].plot(t, f("throttle"), label="throttle (0..1)", color="tab:green")
+    ax[3].plot(t, f("brake"), label="brake (0..1)", color="tab:red")
+    ax[3].plot(t, f("clutch"), label="clutch (0 = pedal down, 1 = engaged)", color="0.5", lw=0.7)
+    ax[3].set_ylabel("pedal position [-]")
+    ax[3].set_ylim(-0.05, 1.05)
+    ax[3].legend(loc="upper right", fontsize="small")
+    l1 = ax[4].plot(t, f("fuel_rate_l_h"), color="tab:orange", lw=0.8, label="fuel rate [L/h] (left axis)")
     ax4b = ax[4].twinx()
-    ax4b.plot(t, f("fuel_used_l"), "r", label="used [L]")
+    used = f("fuel_used_l")
+    l2 = ax4b.plot(t, used, color="k", lw=1.4, label="fuel used [L] (right axis)")
     ax[4].set_ylabel("fuel rate [L/h]")
     ax4b.set_ylabel("fuel used [L]")
+    ax[4].legend(l1 + l2, [x.get_label() for x in l1 + l2], loc="upper left", fontsize="small")
     inst = [v if math.isfinite(v) else float("nan") for v in f("instant_l_100km")]
-    ax[5].plot(t, [min(v, 100.0) for v in inst], lw=0.6, label="instant")
-    ax[5].plot(t, [v if math.isfinite(v) else float("nan") for v in f("average_l_100km")], label="average")
-    ax[5].set_ylabel("L/100 km")
+    avg = [v if math.isfinite(v) else float("nan") for v in f("average_l_100km")]
+    ax[5].plot(t, inst, lw=0.5, color="tab:cyan", label="instantaneous")
+    ax[5].plot(t, avg, lw=1.6, color="tab:blue", label="average since start")
+    final = next((v for v in reversed(avg) if math.isfinite(v)), float("nan"))
+    top = max(40.0, 2.0 * final) if math.isfinite(final) else 100.0
+    ax[5].set_ylim(0.0, top)
+    ax[5].set_ylabel("consumption [L/100 km]")
     ax[5].set_xlabel("sim time [s]")
-    ax[5].legend(loc="upper right")
-    fig.suptitle(f"{Path(args.bag).name}")
+    ax[5].legend(loc="upper right", fontsize="small",
+                 title=f"clipped at {top:.0f}; undefined at standstill", title_fontsize="x-small")
+    for a in ax:
+        a.grid(True, alpha=0.3)
+    ax[5].set_xlim(t[0], t[-1])
+    d = decoder(c)("/dashboard", c.by_topic("/dashboard")[-1][3])
+    from eco_sim.fuel_economy import l_per_100km, mpg_us
+    fig.suptitle(f"{Path(args.bag).name}: {d.distance_m / 1000:.2f} km in {d.elapsed_s:.0f} s, "
+                 f"{d.fuel_used_l:.2f} L = {l_per_100km(d.fuel_used_l, d.distance_m):.1f} L/100 km "
+                 f"({mpg_us(d.fuel_used_l, d.distance_m):.1f} mpg US){extra}", fontsize="medium")
     fig.tight_layout()
     fig.savefig(args.output, dpi=90)
     print(args.output)
