@@ -20,7 +20,7 @@
 set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-if [ -z "${ECO_SIM_ROOT:-}" ]; then
+if [ -z "${ECO_SIM_ROOT:-}" ] || ! command -v eco-record >/dev/null 2>&1; then
     # shellcheck disable=SC1091
     source ./env.sh
 fi

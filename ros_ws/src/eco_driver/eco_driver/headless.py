@@ -2,10 +2,11 @@
 
 :func:`follow_cycle` runs the scenario's vehicle on its road with a
 :class:`~eco_sim.models.vehicle.DriverInputBlock` whose pedals the cycle follower sets once per
-control period, exactly as the follower node does through the ROS sim in lockstep: the new pedals
-show in the outputs at t_k before step k (``Simulator.refresh_outputs``, as the executor's latch
-does), so with the sim's lockstep period equal to the follower's control period the ROS drive and
-this one are the same to the last bit. It is what the
+control period, as the follower node does through the ROS sim in lockstep: the new pedals show in
+the outputs at t_k before step k (``Simulator.refresh_outputs``, as the executor's latch does).
+With the sim's lockstep period equal to the follower's control period both apply the same pedals
+at the same steps; the ROS drive's fuel and distance agree with this one to about 0.1 % (not to
+the bit: tests/driver/test_main_drive.py states the bound). It is what the
 tests and ``make run``-style summaries use when they need the follower's numbers fast.
 """
 
