@@ -164,4 +164,5 @@ eco-bag plot "$BAG" -o "$BAG/drive.png" --trace "$CYCLE" >"$LOGS/plot.log" 2>&1 
 echo "  plot              $BAG/drive.png"
 VERDICT=$(eco-bag verify "$BAG" 2>"$LOGS/verify.log") && status=0 || status=$?
 echo "  verify            $VERDICT"
+grep -h "note:" "$LOGS/verify.log" | sed 's/^eco-bag verify: /                    /' || true
 exit "$status"

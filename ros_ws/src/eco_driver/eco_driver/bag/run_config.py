@@ -16,73 +16,19 @@ as YAML text, plus ``sha256`` of that text. The simulator may publish its own co
 from __future__ import annotations
 
 import hashlib
-import json
-import subprocess
-from importlib import metadata as importlib_metadata
 from pathlib import Path
 
 import yaml
 
+# One implementation of what a run configuration records, shared with the sim's /eco_sim/config.
+from eco_sim.executor.run_config import (  # noqa: F401  (re-exported for the recorder)
+    SIM_CONFIG_TOPIC,
+    git_revision,
+    package_versions,
+    scenario_files,
+)
+
 CONFIG_TOPIC = "/eco_record/config"
-SIM_CONFIG_TOPIC = "/eco_sim/config"
-_PACKAGES = ("eco-sim", "eco-driver", "ros-rclpy", "mcap", "rosbags", "numpy", "PyYAML")
-
-
-def package_versions() -> dict:
-    out = {}
-    for name in _PACKAGES:
-        try:
-            out[name] = importlib_metadata.version(name)
-        except importlib_metadata.PackageNotFoundError:
-            out[name] = None
-    return out
-
-
-def git_revision(root: Path) -> dict:
-    try:
-        rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True,
-                             timeout=5).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=root,
-                               capture_output=True, text=True, timeout=5).stdout.strip() != ""
-    except (OSError, subprocess.SubprocessError):
-        return {"revision": None, "dirty": None}
-    return {"revision": rev or None, "dirty": dirty if rev else None}
-
-
-def _referenced_files(path: Path, found: dict[Path, str]) -> None:
-    if path in found:
-        return
-    text = path.read_text()
-    found[path] = text
-    try:
-        data = json.loads(text) if path.suffix == ".json" else yaml.safe_load(text)
-    except (ValueError, yaml.YAMLError):
-        return
-    stack = [data]
-    while stack:
-        item = stack.pop()
-        if isinstance(item, dict):
-            stack.extend(item.values())
-        elif isinstance(item, list):
-            stack.extend(item)
-        elif isinstance(item, str) and item.endswith((".yaml", ".yml", ".json")):
-            ref = (path.parent / item).resolve()
-            if ref.is_file():
-                _referenced_files(ref, found)
-
-
-def scenario_files(scenario: Path, root: Path) -> dict[str, str]:
-    """{path relative to ``root``: text} of ``scenario`` and every file it references."""
-    found: dict[Path, str] = {}
-    _referenced_files(Path(scenario).resolve(), found)
-    out = {}
-    for p, text in found.items():
-        try:
-            rel = p.relative_to(root.resolve())
-        except ValueError:
-            rel = Path("external") / p.name
-        out[rel.as_posix()] = text
-    return out
 
 
 def run_config(root: Path, scenario: Path | None = None, driver: str = "", step_ns: int | None = None,

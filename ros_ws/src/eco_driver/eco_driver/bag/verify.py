@@ -16,6 +16,10 @@ step, topic and field with both values.
 Topics not compared: inputs (/driver/pedal_demand, /joy), configuration topics, /diagnostics
 (counters of rejected inputs and real-time overruns depend on the wall clock and DDS timing, not
 on the simulation), /rosout, /parameter_events.
+
+The bag records the git revision of the checkout that made it. When the checkout that verifies is
+at another revision, or either has uncommitted changes, verify says so on stderr before its verdict: a
+difference may then come from a change of the code rather than from the drive.
 """
 
 from __future__ import annotations
@@ -29,7 +33,7 @@ from pathlib import Path
 
 from eco_driver.bag import BagError
 from eco_driver.bag.reader import config_of, decoder, flatten, read_bag
-from eco_driver.bag.run_config import materialize
+from eco_driver.bag.run_config import git_revision, materialize
 
 NOT_COMPARED = {"/driver/pedal_demand", "/joy", "/eco_record/config", "/eco_sim/config", "/diagnostics",
                 "/rosout", "/parameter_events"}
@@ -60,6 +64,9 @@ def verify(args) -> int:
     if not cfg or "scenario" not in cfg:
         raise BagError(f"{args.bag}: no scenario in the recorded configuration ({source or 'none recorded'}); "
                        "record with `eco-record --scenario FILE` (or a sim that publishes /eco_sim/config)")
+    note = revision_note(cfg.get("git"))
+    if note:
+        print(f"eco-bag verify: note: {note}", file=sys.stderr)
     applied = c.by_topic(APPLIED)
     if not applied:
         raise BagError(f"{args.bag}: no {APPLIED} messages: the inputs the sim applied are not in the bag")
@@ -84,6 +91,30 @@ def verify(args) -> int:
                              outputs, publish_steps, decode)
     print(result)
     return 0 if result.startswith("identical") else 1
+
+
+def revision_note(recorded: dict | None, here: dict | None = None) -> str | None:
+    """A sentence when the recording's code and this checkout's may differ, else None."""
+    if here is None:
+        from eco_driver.nodes.params import repo_root
+        here = git_revision(repo_root())
+    recorded = recorded if isinstance(recorded, dict) else {}
+    rec_rev, here_rev = recorded.get("revision"), here.get("revision")
+    known = lambda rev: rev not in (None, "", "unknown")  # noqa: E731
+    if not known(rec_rev):
+        return "the bag does not record the git revision it was made with"
+    if not known(here_rev):
+        return f"recorded at revision {rec_rev[:12]}; this installation is not a git checkout"
+    parts = []
+    if rec_rev != here_rev:
+        parts.append(f"recorded at revision {rec_rev[:12]}, re-simulating at {here_rev[:12]}")
+    if recorded.get("dirty"):
+        parts.append("the recording's checkout had uncommitted changes")
+    if here.get("dirty"):
+        parts.append("this checkout has uncommitted changes")
+    if not parts:
+        return None
+    return "; ".join(parts) + ": a difference may come from the code, not from the drive"
 
 
 def _params_file(cfg: dict, into: Path) -> str:
