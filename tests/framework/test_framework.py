@@ -239,6 +239,35 @@ def test_rk4_is_fourth_order():
     assert errors[1] < 10 * h ** 5 / 120
 
 
+def test_input_only_derivative_is_evaluated_once_and_matches_full_rk4_to_the_bit():
+    """A block declaring ``derivatives_from_input_only`` gets one f call per sub-step, same result."""
+    class CountingIntegrator(Integrator):
+        calls = 0
+
+        def derivatives(self, t_s, x, u, mode):
+            type(self).calls += 1
+            return (u[0],)
+
+    class HeldIntegrator(CountingIntegrator):
+        derivatives_from_input_only = True
+
+    results = {}
+    for cls in (CountingIntegrator, HeldIntegrator):
+        b = DiagramBuilder()
+        b.add(Clock("clock"))
+        b.add(Gain("g", 0.37))
+        b.add(cls("i", 0.1))
+        b.connect("clock.t_s", "g.u")
+        b.connect("g.y", "i.u")
+        sim = Simulator(b.build(), step_ns=3_000_000)
+        ctx = sim.create_context()
+        cls.calls = 0
+        sim.advance(ctx, 1000)
+        results[cls] = (ctx.get("i.y"), cls.calls)
+    assert results[HeldIntegrator][0] == results[CountingIntegrator][0]   # bit for bit
+    assert (results[CountingIntegrator][1], results[HeldIntegrator][1]) == (4000, 1000)
+
+
 def test_substeps_equal_a_finer_step():
     runs = []
     for step_ns, substeps in ((100_000_000, 10), (10_000_000, 1)):

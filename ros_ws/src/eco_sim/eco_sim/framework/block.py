@@ -104,11 +104,16 @@ class DynamicBlock(Block):
     ``direct_feedthrough`` is False when :meth:`output` does not use ``u`` (all of the report's
     blocks: every D matrix is zero); a block whose output uses ``u`` must say True, and is then
     sorted with the function blocks so its inputs are up to date when it writes its output.
+
+    ``derivatives_from_input_only`` is True when :meth:`derivatives` uses neither ``t`` nor ``x``
+    (a pure integrator, ẋ = B u): with ``u`` held, the four RK4 stages of eq 18 are then equal, so
+    the simulator evaluates ``f`` once and uses it for all four, with the same arithmetic.
     """
 
     kind: ClassVar[str] = "dynamic"
     state_names: ClassVar[tuple[str, ...]] = ()
     direct_feedthrough: ClassVar[bool] = False
+    derivatives_from_input_only: ClassVar[bool] = False
     witnesses: tuple[Witness, ...] = ()
 
     def initial_state(self) -> Vector:

@@ -140,9 +140,16 @@ class Simulator:
     # -- update (§6.4) -----------------------------------------------------------------------
     def advance(self, ctx: Context, n_steps: int = 1) -> None:
         """Advance ``ctx`` by ``n_steps`` whole steps."""
+        substep = self._substep
+        if self.substeps == 1:
+            for _ in range(n_steps):
+                substep(ctx)
+                ctx.step += 1
+            return
+        substeps = range(self.substeps)
         for _ in range(n_steps):
-            for _ in range(self.substeps):
-                self._substep(ctx)
+            for _ in substeps:
+                substep(ctx)
             ctx.step += 1
 
     def advance_to(self, ctx: Context, time_ns: int) -> None:
@@ -242,7 +249,7 @@ def _generate_source(diagram) -> str:
         if type(b).update_mode is not DynamicBlock.update_mode:
             out.append(f"    m, x = B{k}.update_mode(t0_s, x, u{k}, m)")
         if n:
-            out += _rk4_lines(k, n)
+            out += _rk4_lines(k, n, b.derivatives_from_input_only)
         else:
             out.append("    xn = x")
         if b.witnesses:
@@ -269,9 +276,13 @@ def _generate_source(diagram) -> str:
     return "\n".join(out)
 
 
-def _rk4_lines(k: int, n: int) -> list[str]:
+def _rk4_lines(k: int, n: int, input_only: bool = False) -> list[str]:
     """:func:`rk4_step` for block ``k`` with ``n`` states, written out: the same operations in the
-    same order, so the result is bit-identical to calling it."""
+    same order, so the result is bit-identical to calling it.
+
+    ``input_only``: the derivative depends on the held input alone, so the stages b, c, d equal a;
+    ``f`` is called once and the final combination is the same expression with b = c = d = a.
+    """
     idx = range(n)
 
     def vec(expr):  # a tuple literal of expr(i) for each state i
@@ -280,6 +291,12 @@ def _rk4_lines(k: int, n: int) -> list[str]:
     def names(p):
         return ", ".join(f"{p}{i}" for i in idx) + ("," if n == 1 else "")
 
+    if input_only:
+        return [
+            f"    {names('x_')} = x",
+            f"    {names('a')} = F{k}(t0_s, x, u{k}, m)",
+            f"    xn = {vec(lambda i: f'x_{i} + H_SIXTH * (a{i} + 2.0 * a{i} + 2.0 * a{i} + a{i})')}",
+        ]
     return [
         f"    {names('x_')} = x",
         f"    {names('a')} = F{k}(t0_s, x, u{k}, m)",

@@ -54,6 +54,7 @@ class FuelIntegratorBlock(DynamicBlock):
     input_ports = ("fuel_rate_kg_s",)
     output_ports = ("fuel_used_kg", "fuel_used_l")
     state_names = ("fuel_used_kg",)
+    derivatives_from_input_only = True      # ḟ = u: one evaluation serves all four RK4 stages
 
     def __init__(self, name: str, fuel_density_kg_l: float, initial_fuel_kg: float = 0.0):
         super().__init__(name)

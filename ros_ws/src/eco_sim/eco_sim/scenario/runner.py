@@ -109,7 +109,12 @@ def run(sim: Simulator, ctx: Context, n_steps: int, decimation: int = 1,
     end = start + n_steps
     advance = sim.advance
     while ctx.step < end:
-        advance(ctx, 1)
+        # straight to the next step that is recorded or reported (one call, not one per step)
+        done = ctx.step - start
+        stop = min(end - ctx.step, decimation - done % decimation)
+        if progress is not None:
+            stop = min(stop, chunk_steps - done % chunk_steps)
+        advance(ctx, stop)
         if (ctx.step - start) % decimation == 0 or ctx.step == end:
             result.record(ctx)
         if progress is not None and (ctx.step - start) % chunk_steps == 0:
