@@ -37,6 +37,7 @@ and the vehicle's own ``initial_*`` parameters (engine, gearbox, body) are set t
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from bisect import bisect_right
 from dataclasses import dataclass, field
@@ -213,11 +214,11 @@ class ShiftStrategy:
         if self.max_gear is not None and self.max_gear < self.min_gear:
             raise InvalidField("max_gear", self.max_gear, f">= min_gear ({self.min_gear})")
 
-    @property
+    @functools.cached_property      # read at every step start of a shifting drive
     def up_rad_s(self) -> float:
         return self.up_rpm * RPM_TO_RAD_S
 
-    @property
+    @functools.cached_property
     def down_rad_s(self) -> float:
         return self.down_rpm * RPM_TO_RAD_S
 
@@ -228,7 +229,9 @@ def shift_gear(strategy: ShiftStrategy, gear: int, engine_speed_rad_s: float, to
     In neutral (0) it asks for ``min_gear``; at or above ``up_rpm`` for one gear up, at or below
     ``down_rpm`` for one gear down, never outside [min_gear, max_gear or top_gear].
     """
-    high = min(strategy.max_gear or top_gear, top_gear)
+    high = strategy.max_gear or top_gear
+    if high > top_gear:
+        high = top_gear
     if gear == 0:
         return strategy.min_gear
     if engine_speed_rad_s >= strategy.up_rad_s and gear < high:

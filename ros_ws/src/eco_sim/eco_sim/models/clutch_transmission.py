@@ -139,6 +139,7 @@ class ClutchTransmissionBlock(DynamicBlock):
         self.initial_engine_speed_rad_s = float(engine.initial_speed_rad_s)
         self.initial_wheel_speed_rad_s = float(initial_wheel_speed_rad_s)
         self._inv_i_eff = tuple(1.0 / (self.i_w + g * g * self.i_e) for g in self.ratios)
+        self._locked_damping = tuple(g * g * self.b_e + self.b_w for g in self.ratios)  # eq 5
         self.witnesses = (
             Witness("clutch_plates_match", self._plate_slip, self._on_plates_match, "falling",
                     lambda mode: not mode[0] and mode[1] != 0 and mode[3] != 0.0),
@@ -199,7 +200,7 @@ class ClutchTransmissionBlock(DynamicBlock):
         if locked:
             if held:
                 return (0.0, 0.0)
-            a_w = (g * t_e - (g * g * self.b_e + self.b_w) * w_w - load) * self._inv_i_eff[gear]
+            a_w = (g * t_e - self._locked_damping[gear] * w_w - load) * self._inv_i_eff[gear]
             return (g * a_w, a_w)
         t_cl = slip_sign * self.clutch_capacity_nm(u) if gear else 0.0
         a_e = (t_e - self.b_e * w_e - t_cl) / self.i_e
@@ -250,7 +251,9 @@ class ClutchTransmissionBlock(DynamicBlock):
             x = (0.0, 0.0)
         elif locked:
             x = (self.ratios[gear] * x[1], x[1])
-        return DrivetrainMode(locked, gear, held, slip_sign, wheel_sign), x
+        new = (locked, gear, held, slip_sign, wheel_sign)
+        # Most steps change nothing: keep the mode (a value) rather than build an equal one.
+        return (mode if new == mode else DrivetrainMode(*new)), x
 
     # -- witnesses -------------------------------------------------------------------------
     def _plate_slip(self, t_s, x, u, mode):

@@ -117,4 +117,6 @@ class VehicleControllerBlock(DynamicBlock):
             clutch = clamp01(u[4])
         else:
             clutch = clutch_command(throttle, gear, u[2], self.params)
+        if lam == 0.0:      # no gear change under way: eq 12 gives the commands unchanged
+            return (throttle, clutch, lam)
         return (linear_blend(throttle, 0.0, lam), linear_blend(clutch, 0.0, lam), lam)

@@ -92,11 +92,18 @@ class Road:
 
     def point_m(self, position_m: float) -> tuple[float, float, float]:
         """3-D point at arc length ``position_m``, clamped to the ends."""
+        return self._point_in(self.segment_index(position_m), position_m)
+
+    def gradient_and_point(self, position_m: float) -> tuple[float, float, float, float]:
+        """(θ, x, y, z): :meth:`gradient_rad` and :meth:`point_m`, with one segment search."""
+        i = self.segment_index(position_m)
+        return (self.segment_gradients_rad[i],) + self._point_in(i, position_m)
+
+    def _point_in(self, i: int, position_m: float) -> tuple[float, float, float]:
         if position_m <= 0.0:
             return self.vertices[0]
         if position_m >= self.length_m:
             return self.vertices[-1]
-        i = self.segment_index(position_m)
         f = (position_m - self._starts[i]) / self.segment_lengths_m[i]
         (x0, y0, z0), (x1, y1, z1) = self.vertices[i], self.vertices[i + 1]
         return (x0 + f * (x1 - x0), y0 + f * (y1 - y0), z0 + f * (z1 - z0))
@@ -124,6 +131,4 @@ class RoadBlock(FunctionBlock):
         self.road = road
 
     def output(self, u):
-        s = u[0]
-        road = self.road
-        return (road.gradient_rad(s),) + road.point_m(s)
+        return self.road.gradient_and_point(u[0])

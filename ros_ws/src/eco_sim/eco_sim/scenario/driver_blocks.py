@@ -21,7 +21,7 @@ from eco_sim.models.vehicle import DRIVER_PORTS
 
 def _time_ns(t_s: float) -> int:
     # t_s is always ctx.time_ns * 1e-9: rounding recovers that integer exactly (|t| < 2**53 ns).
-    return int(round(t_s * 1e9))
+    return round(t_s * 1e9)     # round() of a float is an int
 
 
 class _Pedals:
