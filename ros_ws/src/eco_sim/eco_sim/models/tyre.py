@@ -161,11 +161,10 @@ class TransientSlipTyreBlock(DynamicBlock):
         self.force_limit_n = self.normal_force_n * tyre.magic_formula_d
         self.initial_slip_ratio = float(initial_slip_ratio)
         self._r = tyre.radius_m
-        self._magic_formula = (tyre.magic_formula_b, tyre.magic_formula_c, tyre.magic_formula_d,
-                               tyre.magic_formula_e)
-        # r, σ, v_low, c_low, 1/τ_d: unpacked at once in the hot derivative
-        self._relaxation = (tyre.radius_m, tyre.relaxation_length_m, tyre.low_speed_damping_fade_m_s,
-                            tyre.low_speed_damping_n_s_m, 1.0 / tyre.damping_filter_time_s)
+        self._sigma = tyre.relaxation_length_m
+        self._inv_tau = 1.0 / tyre.damping_filter_time_s
+        self._c_low = tyre.low_speed_damping_n_s_m
+        self._v_low = tyre.low_speed_damping_fade_m_s
 
     def initial_state(self):
         return (self.initial_slip_ratio, 0.0)
@@ -173,18 +172,18 @@ class TransientSlipTyreBlock(DynamicBlock):
     def derivatives(self, t_s, x, u, mode):
         k, f_d = x
         omega, v = u
-        r, sigma, v_low, c_low, inv_tau = self._relaxation
-        slip_speed = r * omega - v
-        speed = abs(v)
-        dk = (slip_speed - speed * k) / sigma
+        slip_speed = self._r * omega - v
+        dk = (slip_speed - abs(v) * k) / self._sigma
         if (k >= SLIP_LIMIT and dk > 0.0) or (k <= -SLIP_LIMIT and dk < 0.0):
             dk = 0.0
-        share = 1.0 - speed / v_low
-        c = c_low * share if share > 0.0 else 0.0
-        return (dk, (c * slip_speed - f_d) * inv_tau)
+        share = 1.0 - abs(v) / self._v_low
+        c = self._c_low * share if share > 0.0 else 0.0
+        return (dk, (c * slip_speed - f_d) * self._inv_tau)
 
     def force_n(self, x) -> float:
-        f = magic_formula(x[0], self.normal_force_n, *self._magic_formula) + x[1]
+        p = self.tyre
+        f = magic_formula(x[0], self.normal_force_n, p.magic_formula_b, p.magic_formula_c,
+                          p.magic_formula_d, p.magic_formula_e) + x[1]
         lim = self.force_limit_n
         return lim if f > lim else (-lim if f < -lim else f)
 
