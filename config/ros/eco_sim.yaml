@@ -33,8 +33,8 @@ eco_sim:
     lockstep_startup_timeout_s: 10.0
     # on a lockstep miss: 'hold' the last command or 'brake' (throttle 0, brake 1, gear kept) [-]
     lockstep_miss_policy: hold
-    # history depth of every publisher (reliable, keep last) [-]
-    qos_depth: 100
+    # history depth of every publisher (reliable, keep last): the messages DDS can still repeat to a subscriber that fell behind [-]
+    qos_depth: 1000
 
 engine:   # eco_sim.nodes.engine.EngineNode
   ros__parameters:

@@ -27,7 +27,9 @@ A run, as pseudocode (``k`` = ``ctx.step``)::
             a deadline already past counts an overrun (and re-anchors)
         as fast as possible: spin ROS callbacks when spin_period_s of wall time has passed
             (callbacks never change a number within a step; only when they act is wall-timed)
-    publish every topic at the last step
+    publish every topic at the last step; wait (bounded) until every reliable subscriber has
+        acknowledged everything, so a recorder stopped after the sim has the whole run (Fast DDS
+        acknowledges on its heartbeat, every 3 s by default: this wait takes up to that long)
 
 Costs that decide the schedule (measured here, see benchmarks/bench_ros.py): one executor spin
 (rclpy wait set over the 7 nodes' services) ≈ 200–500 µs and one publish ≈ 8 µs, against
@@ -47,6 +49,8 @@ import time
 import rclpy
 from eco_msgs.msg import PedalDemand
 from eco_msgs.srv import ResetSim, RunUntil, SetPaused, SetRate, StepSim
+from rclpy.duration import Duration
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.serialization import serialize_message
 from rclpy.task import Future
@@ -62,6 +66,8 @@ from eco_sim.nodes.driver import PedalLatch
 from eco_sim.nodes.standard import StandardOutputs, stamp_of
 
 MISS_POLICIES = ("hold", "brake")
+END_OF_RUN_ACK_TIMEOUT_S = 5.0
+"""Wall time the sim waits at the end of a run for its subscribers to acknowledge the last messages [s]."""
 
 
 class Digest:
@@ -122,7 +128,9 @@ class DeterministicExecutor:
         self.standard = StandardOutputs(node, publisher_qos(settings.qos_depth))
         self.counters = {"rejected_non_finite": 0, "rejected_unknown_gear": 0,
                          "rejected_stale": 0, "clamped_out_of_range": 0,
-                         "realtime_overruns": 0, "lockstep_misses": 0}
+                         "realtime_overruns": 0, "lockstep_misses": 0,
+                         "unacknowledged_publications": 0}
+        self._ack_pubs = list(self.publishers().values())
         self.paused = settings.start_paused
         self.rate_factor = settings.realtime_factor
         self.budget = 0
@@ -398,12 +406,37 @@ class DeterministicExecutor:
                          "and a subscriber on /dashboard) within "
                          f"{self.settings.lockstep_startup_timeout_s:g} s; starting anyway")
 
-    def wait_for_subscribers(self, topics, timeout_s: float = 10.0) -> bool:
-        """Before the run: wait (spinning, bounded) until each of ``topics`` has a subscriber, so
-        a separate process sees the run from step 0. Returns whether all were there in time."""
+    def publishers(self) -> dict:
+        """{topic: rclpy publisher} of every topic the sim publishes."""
         pubs = dict(self.standard.pubs)
         for c in self.components:
             pubs.update({o.topic: p for o, p in zip(c.outputs, c._publishers)})
+        return pubs
+
+    def wait_for_acknowledgements(self, timeout_s: float) -> bool:
+        """Wait (wall time, bounded) until every reliable subscriber has acknowledged every
+        message published so far: at the end of a run, so that messages DDS still has to repeat
+        to a subscriber that fell behind (a recorder on a loaded machine) are not lost with the
+        sim's publishers. A timeout is counted in ``unacknowledged_publications``."""
+        deadline = time.monotonic() + timeout_s
+        for pub in self._ack_pubs:
+            left = max(0.0, deadline - time.monotonic())
+            try:
+                acked = pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9)))
+            except _rclpy.RCLError:     # the context is gone (Ctrl-C): nothing left to wait for
+                return False
+            if not acked:
+                self.counters["unacknowledged_publications"] += 1
+                if self.counters["unacknowledged_publications"] == 1:
+                    self.log.warning(f"a subscriber of {pub.topic_name} did not acknowledge within "
+                                     f"{timeout_s:g} s (logged once; counted in /diagnostics)")
+                return False
+        return True
+
+    def wait_for_subscribers(self, topics, timeout_s: float = 10.0) -> bool:
+        """Before the run: wait (spinning, bounded) until each of ``topics`` has a subscriber, so
+        a separate process sees the run from step 0. Returns whether all were there in time."""
+        pubs = self.publishers()
         unknown = [t for t in topics if t not in pubs]
         if unknown:
             raise ValueError(f"--wait-for {', '.join(unknown)}: not a published topic "
@@ -480,6 +513,7 @@ class DeterministicExecutor:
         if self.ctx.step % diag_every:
             self.publish_diagnostics()
         self._done_budget("end of run")
+        self.wait_for_acknowledgements(END_OF_RUN_ACK_TIMEOUT_S)
         for _ in range(3):
             self.spin(0.0)
 

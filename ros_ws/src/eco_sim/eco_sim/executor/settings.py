@@ -22,7 +22,7 @@ lockstep_startup_timeout_s            double  10.0     wall-clock wait for a con
                                                        on /dashboard) before step 0 [s]
 lockstep_miss_policy                  string  hold     on a miss: ``hold`` the last command, or ``brake``
                                                        (throttle 0, brake 1, gear kept) [-]
-qos_depth                             int     100      history depth of every publisher (reliable) [-]
+qos_depth                             int     1000     history depth of every publisher (reliable) [-]
 ====================================  ======  =======  ==================================================
 """
 
@@ -58,7 +58,7 @@ PARAMETERS = {
                                               "the first step of a lockstep run", 0.0, 3600.0),
     "lockstep_miss_policy": ("hold", "-", "on a lockstep miss: 'hold' the last command or "
                                           "'brake' (throttle 0, brake 1, gear kept)", None, None),
-    "qos_depth": (100, "-", "history depth of every publisher (reliable, keep last)", 1, 100000),
+    "qos_depth": (1000, "-", "history depth of every publisher (reliable, keep last): the messages DDS can still repeat to a subscriber that fell behind", 1, 100000),
 }
 
 

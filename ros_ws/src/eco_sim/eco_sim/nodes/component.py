@@ -138,7 +138,7 @@ class Component(Node):
     outputs: tuple[TopicOutput, ...] = ()
 
     def __init__(self, node_name: str, defaults: Mapping[str, Any], *,
-                 parameter_overrides: list[Parameter] | None = None, qos_depth: int = 100,
+                 parameter_overrides: list[Parameter] | None = None, qos_depth: int = 1000,
                  context=None):
         super().__init__(node_name, parameter_overrides=parameter_overrides, context=context)
         self._fields = {}
