@@ -3,7 +3,10 @@
 Messages arrive from DDS in no defined order across topics. :class:`StepOrderedRecorder` files each
 message under its sim step — the ``step`` field of eco_msgs states, else ``stamp // step_ns`` for
 a stamped message or /clock, else the newest step seen — and writes a step's messages only once the
-sim has moved ``lag_steps`` beyond it, sorted by (step, topic, arrival index). Equal sim stamps
+sim has moved ``lag_steps`` beyond it **and** its first message came ``lag_wall_s`` of wall time
+ago, sorted by (step, topic, arrival index). The wall-time lag is for DDS: a message whose first
+transmission was lost (a subscriber that had not finished matching, or fell behind) is repeated
+on the publisher's heartbeat, every 3 s by default in Fast DDS, and arrives after newer ones. Equal sim stamps
 are therefore never reordered on replay, and two recordings of the same run are byte-identical.
 The log time of a message is its header stamp (or /clock time); for a message without one, the newest /clock
 time (sim clock, never the wall). ``step_ns`` is given, or learnt from the first eco_msgs state
@@ -12,6 +15,8 @@ whose stamp is a whole multiple of its step.
 
 from __future__ import annotations
 
+import heapq
+import time
 from collections import defaultdict
 
 from eco_driver.bag.cdr import stamp_and_step
@@ -20,10 +25,15 @@ from eco_driver.bag.writer import BagWriter
 
 
 class StepOrderedRecorder:
-    def __init__(self, writer: BagWriter, step_ns: int | None = None, lag_steps: int = 2000):
+    def __init__(self, writer: BagWriter, step_ns: int | None = None, lag_steps: int = 2000,
+                 lag_wall_s: float = 4.0, wall_clock=time.monotonic):
         self.writer = writer
         self.step_ns = step_ns
         self.lag_steps = lag_steps
+        self.lag_wall_s = lag_wall_s
+        self._wall_clock = wall_clock
+        self._first_seen: dict[int, float] = {}   # buffered step -> wall time of its first message
+        self._steps: list[int] = []                # the buffered steps, a heap
         self._layouts: dict[str, str] = {}
         self._buffer: dict[int, list] = defaultdict(list)
         self._arrival = 0
@@ -56,18 +66,30 @@ class StepOrderedRecorder:
         log_ns = t_ns if t_ns is not None else self.clock_ns   # a stamp of 0 is a sim time too
         if step <= self.flushed_through:
             self.late_messages += 1
+        if step not in self._buffer:
+            # a step written already waits no longer: its message is late anyway
+            late = step <= self.flushed_through
+            self._first_seen[step] = float("-inf") if late else self._wall_clock()
+            heapq.heappush(self._steps, step)
         self._buffer[step].append((topic, self._arrival, log_ns, data))
         self._arrival += 1
         self.received += 1
         if step > self.max_step:
             self.max_step = step
-            self.flush(self.max_step - self.lag_steps)
+        self.flush(self.max_step - self.lag_steps, aged=True)
 
-    def flush(self, through_step: int | None = None) -> int:
-        """Write every buffered step ≤ ``through_step`` (all if None); return messages written."""
-        steps = sorted(s for s in self._buffer if through_step is None or s <= through_step)
+    def flush(self, through_step: int | None = None, aged: bool = False) -> int:
+        """Write every buffered step ≤ ``through_step`` (all if None), in order; with ``aged``
+        stop at the first step whose first message is younger than ``lag_wall_s``. Returns the
+        number of messages written."""
         n = 0
-        for s in steps:
+        oldest_allowed = self._wall_clock() - self.lag_wall_s if aged else None
+        while self._steps and (through_step is None or self._steps[0] <= through_step):
+            s = self._steps[0]
+            if oldest_allowed is not None and self._first_seen[s] > oldest_allowed:
+                break
+            heapq.heappop(self._steps)
+            del self._first_seen[s]
             for topic, _, log_ns, data in sorted(self._buffer.pop(s), key=lambda m: (m[0], m[1])):
                 self.writer.write(topic, data, log_ns, s)
                 n += 1

@@ -27,8 +27,10 @@ VEHICLE_STATE_TOPIC = "/vehicle/state"
 DRIVETRAIN_STATE_TOPIC = "/drivetrain/state"
 NS_PER_S = 1_000_000_000
 
-#: Commands are few and each matters: reliable, a short history.
-COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
+#: Commands: reliable, and a history deep enough that DDS can still repeat a command to a
+#: subscriber that fell behind (a recorder on a loaded machine: Fast DDS repairs on its heartbeat,
+#: every 3 s by default, and a lockstep drive sends about 100 commands a wall-clock second).
+COMMAND_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 STATE_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 
 

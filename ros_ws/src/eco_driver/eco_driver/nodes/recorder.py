@@ -1,7 +1,7 @@
 """``eco-record``: record topics to a rosbag2/MCAP bag on the sim clock, in a deterministic order.
 
     eco-record -o bags/my_drive [TOPIC ...] [-a] [-e REGEX] [-x REGEX] [--compression zstd|lz4|none]
-               [--scenario FILE [--set K=V ...]] [--driver TEXT] [--step-s S] [--lag-s S]
+               [--scenario FILE [--set K=V ...]] [--driver TEXT] [--step-s S] [--lag-s S] [--lag-wall-s S]
                [--duration S]
 
 Topic selection: the TOPICs given, or all (``-a``, the default with no TOPIC), filtered by
@@ -18,7 +18,8 @@ recorder records it, and writes its own notes on /eco_record/config (:mod:`eco_d
 a sim that does not publish its configuration needs for verify). ``eco-bag info`` and ``verify``
 use /eco_sim/config when the bag has it, the recorder's notes otherwise (and for the driver text).
 
-Ctrl-C or SIGTERM: the signal only sets a flag; the main loop then writes what is buffered,
+Ctrl-C or SIGTERM: the signal only sets a flag; the main loop then takes the messages already
+queued for it (while they keep coming, at most ``DRAIN_S``), writes what is buffered,
 finishes the MCAP file and writes metadata.yaml, and exits 0. A bag that exists already or a
 folder that is not writable is an error before anything is subscribed (exit 2).
 """
@@ -41,6 +42,8 @@ from eco_driver.bag.writer import COMPRESSIONS, BagWriter, check_new_bag_path
 from eco_driver.nodes.params import repo_root
 
 DEFAULT_EXCLUDED = ("/rosout", "/parameter_events")
+DRAIN_S = 2.0
+"""On a stop, the longest the recorder goes on taking messages already queued for it [s]."""
 
 #: The Eco Sim topics (issue 4's documented names and types). The recorder subscribes to the
 #: selected ones at once, before any publisher exists, so a sim started after the recorder is
@@ -95,6 +98,9 @@ def parse_args(argv):
     p.add_argument("--step-s", type=float, help="sim step [s] (default: the scenario's, or learnt from stamps)")
     p.add_argument("--lag-s", type=float, default=2.0,
                    help="sim time a step stays buffered for late messages before it is written [s]")
+    p.add_argument("--lag-wall-s", type=float, default=4.0,
+                   help="wall time a step stays buffered at least, for messages DDS repeats (Fast DDS "
+                        "repeats on its heartbeat, every 3 s by default) [s]")
     p.add_argument("--duration", type=float, help="stop after this much sim time [s]")
     p.add_argument("--discovery-period", type=float, default=0.2, help="topic discovery period [s, wall]")
     return p.parse_args(argv)
@@ -140,7 +146,8 @@ def main(argv=None) -> int:
             step_ns = load_scenario(args.scenario, args.overrides).step_ns
         cfg = run_config(repo_root(), args.scenario, args.driver, step_ns,
                          recorder={"topics": args.topics, "include": args.include, "exclude": args.exclude,
-                                   "compression": args.compression, "lag_s": args.lag_s},
+                                   "compression": args.compression, "lag_s": args.lag_s,
+                                   "lag_wall_s": args.lag_wall_s},
                          overrides=args.overrides)
         cfg_text, cfg_hash = dump(cfg)
         writer = BagWriter(args.output, args.compression, args.chunk_size,
@@ -161,7 +168,8 @@ def main(argv=None) -> int:
     signal.signal(signal.SIGINT, _request_stop)
     signal.signal(signal.SIGTERM, _request_stop)
     lag_steps = int(args.lag_s * 1e9 // step_ns) if step_ns else 2000
-    rec = StepOrderedRecorder(writer, step_ns=step_ns, lag_steps=max(1, lag_steps))
+    rec = StepOrderedRecorder(writer, step_ns=step_ns, lag_steps=max(1, lag_steps),
+                              lag_wall_s=args.lag_wall_s)
     node = Node("eco_recorder")
     executor = SingleThreadedExecutor()
     executor.add_node(node)
@@ -215,6 +223,14 @@ def main(argv=None) -> int:
             elif now - idle_since > 1.0 and rec.pending():
                 rec.flush(rec.max_step - 1)          # sim paused: write all but the newest step
             if end_ns is not None and rec.clock_ns >= end_ns:
+                break
+        # Stopped: first take what DDS has delivered but no callback has taken yet (a recorder
+        # stopped right after the sim ended still has the sim's last messages queued).
+        deadline = time.monotonic() + DRAIN_S
+        while rclpy.ok() and time.monotonic() < deadline:
+            before = rec.received
+            executor.spin_once(timeout_sec=0.05)
+            if rec.received == before:
                 break
     except OSError as e:
         print(f"eco-record: writing {args.output} failed: {e}; stopping", file=sys.stderr)

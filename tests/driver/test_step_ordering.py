@@ -1,0 +1,58 @@
+"""The recorder's step ordering holds a step open for messages DDS repeats (wall-time lag), so a
+repeated message still lands in its step's place; one later than the lag is written and counted."""
+
+from builtin_interfaces.msg import Time
+from rclpy.serialization import serialize_message
+from rosgraph_msgs.msg import Clock
+
+from eco_driver.bag.reader import read_bag
+from eco_driver.bag.recording import StepOrderedRecorder
+from eco_driver.bag.writer import BagWriter
+
+STEP_NS = 1_000_000
+
+
+class FakeWall:
+    """A wall clock the test moves by hand (the ordering rule reads it; nothing sleeps)."""
+
+    def __init__(self):
+        self.t_s = 100.0
+
+    def __call__(self):
+        return self.t_s
+
+
+def _clock_at(step: int) -> bytes:
+    t_ns = step * STEP_NS
+    return serialize_message(Clock(clock=Time(sec=t_ns // 10**9, nanosec=t_ns % 10**9)))
+
+
+def _record(tmp_path, name, late_after_s):
+    wall = FakeWall()
+    w = BagWriter(tmp_path / name)
+    rec = StepOrderedRecorder(w, step_ns=STEP_NS, lag_steps=10, lag_wall_s=4.0, wall_clock=wall)
+    rec.add_topic("/a", "rosgraph_msgs/msg/Clock")
+    rec.add_topic("/b", "rosgraph_msgs/msg/Clock")
+    for k in range(0, 100):                 # /a for steps 0..99 at 0.01 s of wall time each
+        rec.add("/a", _clock_at(k))
+        wall.t_s += 0.01
+    wall.t_s += late_after_s - 1.0          # /b of step 0 is repeated late_after_s after /a's,
+    rec.add("/a", _clock_at(100))           # just after /a of step 100
+    rec.add("/b", _clock_at(0))
+    rec.flush()
+    w.close()
+    return rec, [(t, step) for t, _, step, _ in read_bag(tmp_path / name).messages]
+
+
+def test_a_message_repeated_within_the_wall_lag_is_written_in_its_step(tmp_path):
+    rec, order = _record(tmp_path, "within", late_after_s=3.0)
+    assert order[:3] == [("/a", 0), ("/b", 0), ("/a", 1)]
+    assert [s for _, s in order] == sorted(s for _, s in order)
+    assert rec.late_messages == 0
+
+
+def test_a_message_later_than_the_wall_lag_is_written_and_counted(tmp_path):
+    rec, order = _record(tmp_path, "late", late_after_s=6.0)
+    assert ("/b", 0) in order and order.index(("/b", 0)) > order.index(("/a", 1))
+    assert rec.late_messages == 1
+    assert len(order) == 102                # nothing lost
