@@ -113,7 +113,9 @@ sim --config "$PARAMS" --scenario "$SCENARIO" "${SIM_SET[@]}" --lockstep \
     --summary "$LOGS/sim.json" >"$LOGS/sim.log" 2>&1 &
 SIM_PID=$!
 
-# The follower in the foreground: its progress lines (every 10 %) and summary on stdout.
+# The follower in the foreground: its progress lines (every 10 %) and summary on stdout. Its output
+# file exists before tail starts (else tail can race the redirection, give up and show nothing).
+: >"$LOGS/follower.out"
 eco-cycle-follower --ros-args -p cycle:="$CYCLE" -p gains:="$GAINS" \
     -p duration_s:="$FOLLOWER_DURATION" -p progress:=10 -p summary:="$LOGS/follower.json" \
     >"$LOGS/follower.out" 2>"$LOGS/follower.log" &

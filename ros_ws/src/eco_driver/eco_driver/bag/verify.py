@@ -11,7 +11,8 @@ publishing at exactly the steps the recording has sim outputs for (the executor'
 ``eco_sim.executor.cli.build_replay``, ``apply_driver_state``, ``advance``, ``publish_state``) (the joint-state positions are
 integrated between publications). Each output message is serialized and compared, byte for byte,
 with the recorded one of the same topic and step. It prints "identical", or the first differing
-step, topic and field with both values.
+step, topic and field with both values, or "identical where recorded" (exit status 1) when
+messages the sim published are missing from the bag (a recorder that fell behind).
 
 Topics not compared: inputs (/driver/pedal_demand, /joy), configuration topics, /diagnostics
 (counters of rejected inputs and real-time overruns depend on the wall clock and DDS timing, not
@@ -80,17 +81,38 @@ def verify(args) -> int:
     for topic, _, step, data in c.messages:
         if topic not in NOT_COMPARED:
             outputs[step][topic].append(data)
-    publish_steps = sorted(s for s, by in outputs.items() if any(t != APPLIED for t in by))
-    if not publish_steps:
+    recorded_steps = sorted(s for s, by in outputs.items() if any(t != APPLIED for t in by))
+    if not recorded_steps:
         raise BagError(f"{args.bag}: no recorded sim outputs to compare")
+    publish_steps = sorted(set(recorded_steps) | set(sim_publication_steps(cfg, recorded_steps[-1])))
+    recorded_topics = {t for t in c.topics if t not in NOT_COMPARED and t != APPLIED}
 
     with tempfile.TemporaryDirectory(prefix="eco-verify-") as tmp:
         scenario_path = materialize(cfg, Path(tmp))
         params = args.config or _params_file(cfg, Path(tmp))
         result = _resimulate(scenario_path, cfg["scenario"].get("overrides", []), params, inputs,
-                             outputs, publish_steps, decode)
+                             outputs, publish_steps, recorded_topics, decode)
     print(result)
-    return 0 if result.startswith("identical") else 1
+    return 0 if result.startswith("identical:") else 1
+
+
+def sim_publication_steps(cfg: dict, last_step: int) -> list[int]:
+    """The steps ≤ ``last_step`` at which the sim published every topic, from its recorded
+    executor settings: step 0, every ``publish_every_steps``, and in lockstep the first step of
+    every control period (besides, the steps a user stepped to, which the bag shows).
+
+    Verify publishes at these steps whether or not the bag has their messages: the joint-state
+    positions are integrated from one publication to the next, so re-simulating only the recorded
+    steps would turn a message the recorder lost into a false difference."""
+    ex = cfg.get("executor") or {}
+    steps = {0}
+    every = int(ex.get("publish_every_steps") or 0)
+    if every > 0:
+        steps.update(range(0, last_step + 1, every))
+    period = int(ex.get("lockstep_period_steps") or 0)
+    if ex.get("lockstep") and period > 0:
+        steps.update(range(0, last_step + 1, period))
+    return sorted(steps)
 
 
 def revision_note(recorded: dict | None, here: dict | None = None) -> str | None:
@@ -133,7 +155,8 @@ def _params_file(cfg: dict, into: Path) -> str:
     return str(repo_root() / "config" / "ros" / "eco_sim.yaml")
 
 
-def _resimulate(scenario_path, overrides, params_file, inputs, outputs, publish_steps, decode) -> str:
+def _resimulate(scenario_path, overrides, params_file, inputs, outputs, publish_steps,
+                recorded_topics, decode) -> str:
     import rclpy
     from rclpy.serialization import serialize_message
 
@@ -156,12 +179,18 @@ def _resimulate(scenario_path, overrides, params_file, inputs, outputs, publish_
         j = 0
         current = None
         compared = 0
+        missing, first_missing = 0, None
         while ex.step <= last_step:
             k = ex.step
             # the sim publishes at step k before it latches the demand for step k
             if k in publish_set:
                 captured.clear()
                 ex.publish_state()
+                if k != last_step:      # a recording may end in the middle of a publication
+                    for topic in sorted(recorded_topics & set(captured)):
+                        if topic not in outputs.get(k, {}):
+                            missing += 1
+                            first_missing = first_missing or (topic, k)
                 for topic, recorded in sorted(outputs.get(k, {}).items()):
                     if topic == APPLIED:
                         continue
@@ -186,7 +215,13 @@ def _resimulate(scenario_path, overrides, params_file, inputs, outputs, publish_
             if k == last_step:
                 break
             ex.advance(1)
-        return f"identical: {compared} messages on {len({t for s in outputs.values() for t in s}) - 1} topics over steps 0..{last_step}"
+        what = (f"{compared} messages on {len({t for s in outputs.values() for t in s}) - 1} topics "
+                f"over steps 0..{last_step}")
+        if missing:
+            topic, k = first_missing
+            return (f"identical where recorded: {what}; but {missing} messages the sim published are "
+                    f"not in the bag (the first: {topic} at step {k}): the recording is incomplete")
+        return f"identical: {what}"
     finally:
         for n in reversed(nodes):
             n.destroy_node()
