@@ -120,9 +120,12 @@ def play(args) -> int:
                 break
     finally:
         from rclpy.duration import Duration
-        for p in pubs.values():                 # let the last messages leave before the node goes
+        # Let the last messages leave before the node goes: a subscriber that missed one gets it
+        # again on the next heartbeat (every 3 s in Fast DDS by default), so wait a little longer.
+        deadline = time.monotonic() + 5.0
+        for p in pubs.values():
             try:
-                p.wait_for_all_acked(Duration(seconds=2.0))
+                p.wait_for_all_acked(Duration(nanoseconds=int(max(0.0, deadline - time.monotonic()) * 1e9)))
             except Exception:
                 pass
         node.destroy_node()
