@@ -36,8 +36,8 @@ def _record(tmp_path, name, late_after_s):
     for k in range(0, 100):                 # /a for steps 0..99 at 0.01 s of wall time each
         rec.add("/a", _clock_at(k))
         wall.t_s += 0.01
-    wall.t_s += late_after_s - 1.0          # /b of step 0 is repeated late_after_s after /a's,
-    rec.add("/a", _clock_at(100))           # just after /a of step 100
+    wall.t_s += late_after_s - 1.0          # /b of step 0 is repeated late_after_s after /a of
+    rec.add("/a", _clock_at(100))           # step 1, just after /a of step 100
     rec.add("/b", _clock_at(0))
     rec.flush()
     w.close()
@@ -56,3 +56,25 @@ def test_a_message_later_than_the_wall_lag_is_written_and_counted(tmp_path):
     assert ("/b", 0) in order and order.index(("/b", 0)) > order.index(("/a", 1))
     assert rec.late_messages == 1
     assert len(order) == 102                # nothing lost
+
+
+def test_a_step_waits_for_the_sim_to_move_past_it_not_for_its_first_message(tmp_path):
+    """The recorder files its own configuration under step 0 when it starts, maybe long before the
+    sim: step 0 must still stay open for the sim's own step-0 messages repeated by DDS."""
+    wall = FakeWall()
+    w = BagWriter(tmp_path / "start")
+    rec = StepOrderedRecorder(w, step_ns=STEP_NS, lag_steps=10, lag_wall_s=4.0, wall_clock=wall)
+    rec.add_topic("/a", "rosgraph_msgs/msg/Clock")
+    rec.add_topic("/b", "rosgraph_msgs/msg/Clock")
+    rec.add("/b", _clock_at(0))             # at start
+    wall.t_s += 10.0                        # the sim comes 10 s later
+    for k in range(0, 50):
+        rec.add("/a", _clock_at(k))
+        wall.t_s += 0.01
+    wall.t_s += 3.0                         # the repeat of a step-0 message, 3 s after step 1
+    rec.add("/b", _clock_at(0))
+    rec.flush()
+    w.close()
+    order = [(t, step) for t, _, step, _ in read_bag(tmp_path / "start").messages]
+    assert order[:4] == [("/a", 0), ("/b", 0), ("/b", 0), ("/a", 1)]
+    assert rec.late_messages == 0

@@ -3,8 +3,8 @@
 Messages arrive from DDS in no defined order across topics. :class:`StepOrderedRecorder` files each
 message under its sim step — the ``step`` field of eco_msgs states, else ``stamp // step_ns`` for
 a stamped message or /clock, else the newest step seen — and writes a step's messages only once the
-sim has moved ``lag_steps`` beyond it **and** its first message came ``lag_wall_s`` of wall time
-ago, sorted by (step, topic, arrival index). The wall-time lag is for DDS: a message whose first
+sim has moved ``lag_steps`` beyond it **and** the first message of a later step came
+``lag_wall_s`` of wall time ago, sorted by (step, topic, arrival index). The wall-time lag is for DDS: a message whose first
 transmission was lost (a subscriber that had not finished matching, or fell behind) is repeated
 on the publisher's heartbeat, every 3 s by default in Fast DDS, and arrives after newer ones. Equal sim stamps
 are therefore never reordered on replay, and two recordings of the same run are byte-identical.
@@ -32,7 +32,7 @@ class StepOrderedRecorder:
         self.lag_steps = lag_steps
         self.lag_wall_s = lag_wall_s
         self._wall_clock = wall_clock
-        self._first_seen: dict[int, float] = {}   # buffered step -> wall time of its first message
+        self._passed: dict[int, float] = {}       # buffered step -> wall time the sim was seen past it
         self._steps: list[int] = []                # the buffered steps, a heap
         self._layouts: dict[str, str] = {}
         self._buffer: dict[int, list] = defaultdict(list)
@@ -67,29 +67,32 @@ class StepOrderedRecorder:
         if step <= self.flushed_through:
             self.late_messages += 1
         if step not in self._buffer:
-            # a step written already waits no longer: its message is late anyway
-            late = step <= self.flushed_through
-            self._first_seen[step] = float("-inf") if late else self._wall_clock()
             heapq.heappush(self._steps, step)
+            if step <= self.flushed_through:     # written already: late anyway, wait no longer
+                self._passed[step] = float("-inf")
+            elif step < self.max_step:
+                self._passed[step] = self._wall_clock()
         self._buffer[step].append((topic, self._arrival, log_ns, data))
         self._arrival += 1
         self.received += 1
         if step > self.max_step:
+            if self.max_step in self._buffer:
+                self._passed.setdefault(self.max_step, self._wall_clock())
             self.max_step = step
         self.flush(self.max_step - self.lag_steps, aged=True)
 
     def flush(self, through_step: int | None = None, aged: bool = False) -> int:
         """Write every buffered step ≤ ``through_step`` (all if None), in order; with ``aged``
-        stop at the first step whose first message is younger than ``lag_wall_s``. Returns the
+        stop at the first step the sim was seen past less than ``lag_wall_s`` ago. Returns the
         number of messages written."""
         n = 0
         oldest_allowed = self._wall_clock() - self.lag_wall_s if aged else None
         while self._steps and (through_step is None or self._steps[0] <= through_step):
             s = self._steps[0]
-            if oldest_allowed is not None and self._first_seen[s] > oldest_allowed:
+            if oldest_allowed is not None and self._passed.get(s, float("inf")) > oldest_allowed:
                 break
             heapq.heappop(self._steps)
-            del self._first_seen[s]
+            self._passed.pop(s, None)
             for topic, _, log_ns, data in sorted(self._buffer.pop(s), key=lambda m: (m[0], m[1])):
                 self.writer.write(topic, data, log_ns, s)
                 n += 1
