@@ -120,12 +120,22 @@ def test_play_publishes_clock_and_topics_at_the_rate(ros, scripted_bag):
     s1 = ros.create_subscription(Clock, "/clock", lambda m: clocks.append((time.monotonic(), m)), 1000)
     s2 = ros.create_subscription(Dashboard, "/dashboard", lambda m: dash.append((time.monotonic(), m)), 1000)
     rate = 4.0
+    # Start paused and resume once this node has discovered play's publishers: a volatile
+    # subscription gets nothing a publisher sent before the two had matched on both sides.
     play = rosproc.start("eco-bag", "play", str(scripted_bag), "--rate", str(rate), "--start", "2",
-                         "--topic", "/dashboard")
+                         "--topic", "/dashboard", "--paused")
     try:
         def drain():
             for _ in range(100):
                 ros.executor_.spin_once(timeout_sec=0.0005)
+        rosproc.wait_for(lambda: ros.count_publishers("/dashboard") > 0 and ros.count_publishers("/clock") > 0,
+                         30, "play's publishers", spin=drain)
+        from eco_msgs.srv import SetPaused
+        client = ros.create_client(SetPaused, "/eco_bag_play/set_paused")
+        assert client.wait_for_service(timeout_sec=20)
+        resumed = client.call_async(SetPaused.Request(paused=False))
+        rosproc.wait_for(resumed.done, 20, "play to resume", spin=drain)
+        assert resumed.result().success
         rosproc.wait_for(lambda: play.poll() is not None, 60, "play to finish", spin=drain)
         for _ in range(20):
             drain()
