@@ -30,3 +30,42 @@ def test_source_tree_is_on_the_path():
 
     # pytest.ini's pythonpath: tests import the package from ros_ws/src, not an install copy.
     assert os.path.join("ros_ws", "src", "eco_sim", "eco_sim") in eco_sim.__file__
+
+
+def test_fast_dds_profile_with_a_short_heartbeat_is_in_force():
+    """env.sh points Fast DDS at config/dds/fastdds_profiles.xml (heartbeat 100 ms instead of
+    3 s): a reliable publisher then hears within a second that a subscriber has everything."""
+    import time
+    import xml.etree.ElementTree as ET
+
+    from rclpy.duration import Duration
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from std_msgs.msg import String
+
+    path = os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"]
+    assert path.endswith(os.path.join("config", "dds", "fastdds_profiles.xml")) and os.path.isfile(path)
+    ns = {"f": "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"}
+    period = ET.parse(path).find(".//f:data_writer/f:times/f:heartbeatPeriod/f:nanosec", ns)
+    assert int(period.text) == 100_000_000
+
+    qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+    contexts = [rclpy.Context(), rclpy.Context()]     # two DDS participants
+    for c in contexts:
+        rclpy.init(context=c)
+    try:
+        pub_node = rclpy.create_node("hb_pub", context=contexts[0])
+        sub_node = rclpy.create_node("hb_sub", context=contexts[1])
+        got = []
+        sub_node.create_subscription(String, "/eco_test/heartbeat", got.append, qos)
+        pub = pub_node.create_publisher(String, "/eco_test/heartbeat", qos)
+        deadline = time.monotonic() + 20
+        while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        time.sleep(0.5)
+        for i in range(50):
+            pub.publish(String(data=str(i)))
+        # Fast DDS's own 3 s heartbeat would not answer within 1 s; 100 ms does.
+        assert pub.wait_for_all_acked(Duration(seconds=1))
+    finally:
+        for c in contexts:
+            rclpy.shutdown(context=c)

@@ -121,7 +121,7 @@ def play(args) -> int:
     finally:
         from rclpy.duration import Duration
         # Let the last messages leave before the node goes: a subscriber that missed one gets it
-        # again on the next heartbeat (every 3 s in Fast DDS by default), so wait a little longer.
+        # again on the next heartbeat (100 ms with env.sh's profile, 3 s by Fast DDS's default), so wait a little longer.
         deadline = time.monotonic() + 5.0
         for p in pubs.values():
             try:

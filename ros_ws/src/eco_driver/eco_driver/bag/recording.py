@@ -6,7 +6,7 @@ a stamped message or /clock, else the newest step seen — and writes a step's m
 sim has moved ``lag_steps`` beyond it **and** the first message of a later step came
 ``lag_wall_s`` of wall time ago, sorted by (step, topic, arrival index). The wall-time lag is for DDS: a message whose first
 transmission was lost (a subscriber that had not finished matching, or fell behind) is repeated
-on the publisher's heartbeat, every 3 s by default in Fast DDS, and arrives after newer ones. Equal sim stamps
+on the publisher's heartbeat, every 100 ms with env.sh's profile (3 s by Fast DDS's default), and arrives after newer ones. Equal sim stamps
 are therefore never reordered on replay, and two recordings of the same run are byte-identical.
 The log time of a message is its header stamp (or /clock time); for a message without one, the newest /clock
 time (sim clock, never the wall). ``step_ns`` is given, or learnt from the first eco_msgs state

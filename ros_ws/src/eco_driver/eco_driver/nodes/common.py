@@ -29,7 +29,7 @@ NS_PER_S = 1_000_000_000
 
 #: Commands: reliable, and a history deep enough that DDS can still repeat a command to a
 #: subscriber that fell behind (a recorder on a loaded machine: Fast DDS repairs on its heartbeat,
-#: every 3 s by default, and a lockstep drive sends about 100 commands a wall-clock second).
+#: every 100 ms with env.sh's profile, else 3 s, and a lockstep drive sends about 100 commands a wall-clock second).
 COMMAND_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 STATE_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 

@@ -100,7 +100,7 @@ def parse_args(argv):
                    help="sim time a step stays buffered for late messages before it is written [s]")
     p.add_argument("--lag-wall-s", type=float, default=4.0,
                    help="wall time a step stays buffered at least, for messages DDS repeats (Fast DDS "
-                        "repeats on its heartbeat, every 3 s by default) [s]")
+                        "repeats on its heartbeat, every 3 s by default, 100 ms with env.sh's profile) [s]")
     p.add_argument("--duration", type=float, help="stop after this much sim time [s]")
     p.add_argument("--discovery-period", type=float, default=0.2, help="topic discovery period [s, wall]")
     return p.parse_args(argv)

@@ -29,7 +29,7 @@ A run, as pseudocode (``k`` = ``ctx.step``)::
             (callbacks never change a number within a step; only when they act is wall-timed)
     publish every topic at the last step; wait (bounded) until every reliable subscriber has
         acknowledged everything, so a recorder stopped after the sim has the whole run (Fast DDS
-        acknowledges on its heartbeat, every 3 s by default: this wait takes up to that long)
+        acknowledges on its heartbeat: 100 ms with env.sh's profile, 3 s by default)
 
 Costs that decide the schedule (measured here, see benchmarks/bench_ros.py): one executor spin
 (rclpy wait set over the 7 nodes' services) ≈ 200–500 µs and one publish ≈ 8 µs, against
