@@ -119,15 +119,10 @@ def play(args) -> int:
             if not args.loop:
                 break
     finally:
-        from rclpy.duration import Duration
+        from eco_sim.nodes.component import wait_for_acknowledgements
         # Let the last messages leave before the node goes: a subscriber that missed one gets it
-        # again on the next heartbeat (100 ms with env.sh's profile, 3 s by Fast DDS's default), so wait a little longer.
-        deadline = time.monotonic() + 5.0
-        for p in pubs.values():
-            try:
-                p.wait_for_all_acked(Duration(nanoseconds=int(max(0.0, deadline - time.monotonic()) * 1e9)))
-            except Exception:
-                pass
+        # again on the next heartbeat (100 ms with env.sh's profile, 3 s by Fast DDS's default).
+        wait_for_acknowledgements(pubs.values(), 5.0)
         node.destroy_node()
         if rclpy.ok():
             rclpy.shutdown()

@@ -64,11 +64,12 @@ class StepOrderedRecorder:
         if layout == "clock" and t_ns is not None:
             self.clock_ns = max(self.clock_ns, t_ns) if t_ns else 0
         log_ns = t_ns if t_ns is not None else self.clock_ns   # a stamp of 0 is a sim time too
-        if step <= self.flushed_through:
+        late = step <= self.flushed_through
+        if late:
             self.late_messages += 1
         if step not in self._buffer:
             heapq.heappush(self._steps, step)
-            if step <= self.flushed_through:     # written already: late anyway, wait no longer
+            if late:                             # written already: late anyway, wait no longer
                 self._passed[step] = float("-inf")
             elif step < self.max_step:
                 self._passed[step] = self._wall_clock()

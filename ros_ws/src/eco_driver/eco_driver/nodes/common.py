@@ -19,6 +19,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy, HistoryPolicy
 
 from eco_driver.command import PedalCommand
+from eco_sim.nodes.component import wait_for_acknowledgements
 
 PEDAL_DEMAND_TOPIC = "/driver/pedal_demand"
 PEDAL_APPLIED_TOPIC = "/driver/pedal_applied"
@@ -158,10 +159,7 @@ def spin(node: Node, until: Callable[[], bool] | None = None, on_exit: Callable[
 
 def flush_publisher(node: Node, publisher, timeout_s: float = 1.0) -> None:
     """Give a just-published message a moment to leave (wait for acknowledgment, bounded)."""
-    try:
-        publisher.wait_for_all_acked(rclpy.duration.Duration(seconds=timeout_s))
-    except Exception:  # not every RMW supports it; the message is queued either way
-        pass
+    wait_for_acknowledgements([publisher], timeout_s)
 
 
 def fail(message: str) -> int:

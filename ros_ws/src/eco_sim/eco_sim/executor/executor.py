@@ -49,8 +49,6 @@ import time
 import rclpy
 from eco_msgs.msg import PedalDemand
 from eco_msgs.srv import ResetSim, RunUntil, SetPaused, SetRate, StepSim
-from rclpy.duration import Duration
-from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.serialization import serialize_message
 from rclpy.task import Future
@@ -61,7 +59,7 @@ from eco_sim.framework.simulator import Simulator
 from eco_sim.models.engine_map import EngineMap
 from eco_sim.models.parameters import VehicleParams
 from eco_sim.models.road import Road
-from eco_sim.nodes.component import publisher_qos
+from eco_sim.nodes.component import publisher_qos, wait_for_acknowledgements
 from eco_sim.nodes.driver import PedalLatch
 from eco_sim.nodes.standard import StandardOutputs, stamp_of
 
@@ -418,20 +416,14 @@ class DeterministicExecutor:
         message published so far: at the end of a run, so that messages DDS still has to repeat
         to a subscriber that fell behind (a recorder on a loaded machine) are not lost with the
         sim's publishers. A timeout is counted in ``unacknowledged_publications``."""
-        deadline = time.monotonic() + timeout_s
-        for pub in self._ack_pubs:
-            left = max(0.0, deadline - time.monotonic())
-            try:
-                acked = pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9)))
-            except _rclpy.RCLError:     # the context is gone (Ctrl-C): nothing left to wait for
-                return False
-            if not acked:
-                self.counters["unacknowledged_publications"] += 1
-                if self.counters["unacknowledged_publications"] == 1:
-                    self.log.warning(f"a subscriber of {pub.topic_name} did not acknowledge within "
-                                     f"{timeout_s:g} s (logged once; counted in /diagnostics)")
-                return False
-        return True
+        pub = wait_for_acknowledgements(self._ack_pubs, timeout_s)
+        if pub is None:
+            return True
+        self.counters["unacknowledged_publications"] += 1
+        if self.counters["unacknowledged_publications"] == 1:
+            self.log.warning(f"a subscriber of {pub.topic_name} did not acknowledge within "
+                             f"{timeout_s:g} s (logged once; counted in /diagnostics)")
+        return False
 
     def wait_for_subscribers(self, topics, timeout_s: float = 10.0) -> bool:
         """Before the run: wait (spinning, bounded) until each of ``topics`` has a subscriber, so

@@ -28,11 +28,14 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import time
 from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Iterable, Mapping
 
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
+from rclpy.duration import Duration
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy, HistoryPolicy
@@ -63,6 +66,23 @@ def publisher_qos(depth: int) -> QoSProfile:
     """Reliable, keep-last ``depth``: what every Eco Sim state topic uses."""
     return QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE,
                       history=HistoryPolicy.KEEP_LAST)
+
+
+def wait_for_acknowledgements(publishers: Iterable, timeout_s: float):
+    """Wait, at most ``timeout_s`` of wall time in all, until every reliable subscriber of each
+    publisher has acknowledged everything it was sent. DDS repeats a message a subscriber missed
+    only while its publisher exists, so a process waits here before its publishers go. Returns the
+    first publisher that was not acknowledged in time, or None (all acknowledged, or nothing left
+    to wait for: the context is gone or the RMW cannot tell)."""
+    deadline = time.monotonic() + timeout_s
+    for pub in publishers:
+        left_ns = int(max(0.0, deadline - time.monotonic()) * 1e9)
+        try:
+            if not pub.wait_for_all_acked(Duration(nanoseconds=left_ns)):
+                return pub
+        except _rclpy.RCLError:
+            return None
+    return None
 
 
 def _ros_value(value):
