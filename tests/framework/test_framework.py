@@ -393,6 +393,44 @@ def test_falling_witness_ignores_rising_crossings():
     assert ctx.events == [] and ctx.get("r.x") == pytest.approx(0.1)
 
 
+def test_witness_activity_follows_the_mode():
+    """``active(mode)`` is asked again whenever the mode changes (the simulator remembers the answer
+    for the last mode): a witness active only in even modes fires at the first crossing (mode 0 -> 1)
+    and then sleeps through the second, so x rises on past zero."""
+    class Sleepy(Ramp):
+        def __init__(self, name):
+            DynamicBlock.__init__(self, name)
+            self.witnesses = (Witness("x_zero", lambda t, x, u, m: x[0], self._reset, "rising",
+                                      lambda m: m % 2 == 0),)
+
+    b = DiagramBuilder()
+    b.add(Sleepy("r"))
+    sim = Simulator(b.build(), step_ns=100_000_000)
+    ctx = sim.create_context()
+    sim.advance(ctx, 30)          # 3 s: x = -0.5 + 0.5 → reset to -1 (mode 1), then rises unchecked
+    assert [e.mode for e in ctx.events] == [1]
+    assert ctx.get("r.x") == pytest.approx(1.5, abs=1e-9)
+
+
+def test_huge_finite_states_are_not_called_non_finite():
+    """The finiteness check sums the states; a sum that overflows while every state is finite
+    must not stop the run."""
+    class Big(Decay):
+        def initial_state(self):
+            return (1e308,)
+
+        def derivatives(self, t_s, x, u, mode):
+            return (0.0,)
+
+    b = DiagramBuilder()
+    b.add(Big("a"))
+    b.add(Big("b"))
+    sim = Simulator(b.build(), step_ns=1_000_000)
+    ctx = sim.create_context()
+    sim.advance(ctx, 3)
+    assert ctx.get("a.y") == ctx.get("b.y") == 1e308 and ctx.step == 3
+
+
 def test_witness_direction_must_be_known():
     with pytest.raises(ValueError, match="direction"):
         Witness("w", lambda *a: 0.0, lambda *a: (None, ()), "sideways")

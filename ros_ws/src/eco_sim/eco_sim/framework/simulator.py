@@ -103,6 +103,8 @@ class Simulator:
                 for j, wit in enumerate(w.block.witnesses):
                     namespace[f"W{w.index}_{j}_active"] = wit.active
                     namespace[f"W{w.index}_{j}"] = wit.function
+                if w.block.witnesses:   # [mode, active_0, ...] for the last mode seen
+                    namespace[f"ACT{w.index}"] = [object()] + [False] * len(w.block.witnesses)
         exec(compile(self.source, f"<eco_sim step of {len(diagram.blocks)} blocks>", "exec"),
              namespace)
         self._write_outputs = namespace["write_outputs"]
@@ -160,6 +162,17 @@ class Simulator:
                              f"with a {self.step_ns} ns step")
         self.advance(ctx, delta // self.step_ns)
 
+    def _raise_non_finite(self, ctx, time_ns: int) -> None:
+        """The slow path of the sub-step's finiteness check: name the first block at fault.
+
+        Returns without error if every state is finite (their sum overflowed, not one of them).
+        """
+        for w in self.diagram.dynamic_wirings:
+            x = ctx.states[w.index]
+            if x and not all(math.isfinite(v) for v in x):
+                raise SimulationError("state is not finite", time_ns=time_ns, block=w.block.name,
+                                      state=x)
+
     def _integrate_with_events(self, ctx, b, t_ns, h_ns, x, u, mode):
         f = b.derivatives
         tol = self.event_tolerance_ns
@@ -206,7 +219,16 @@ def _generate_source(diagram) -> str:
     The update algorithm of the module docstring, unrolled over the diagram's blocks with every
     signal index written in: the same operations in the same order as a loop over the blocks would
     do, without the loop's per-block bookkeeping (which cost more than the physics). Read it as
-    ``Simulator(...).source``; block ``k`` of ``diagram.blocks`` is ``Bk``.
+    ``Simulator(...).source``; block ``k`` of ``diagram.blocks`` is ``Bk``. Three more savings, none
+    of which changes a result:
+
+    * the outputs of eq 19-23 are written inside ``substep`` itself (the body of ``write_outputs``
+      again), not by a call;
+    * a witness's ``active(mode)`` is a pure function of the mode, and a mode is an immutable value
+      that stays the same object while nothing changes, so ``ACTk = [mode, active_0, ...]`` keeps
+      the answers for the last mode seen and they are asked again only when the object changes;
+    * the states are checked for finiteness once per sub-step, on their sum (a non-finite state
+      makes it non-finite); only then are the blocks looked at one by one to name the culprit.
     """
     def u_of(ins):
         return "(" + "".join(f"sig[{i}], " for i in ins) + ")"
@@ -216,23 +238,24 @@ def _generate_source(diagram) -> str:
             return [f"    {call}"]
         return ["    " + "".join(f"sig[{i}], " for i in outs) + f"= {call}"]
 
-    out = ["def write_outputs(ctx):",
-           "    t_s = ctx.time_ns * 1e-9",
-           "    sig = ctx.signals; st = ctx.states; md = ctx.modes"]
+    outputs = []
     for w in diagram.dynamic_wirings:
         if not w.block.direct_feedthrough and w.outputs:
-            out += store(w.outputs, f"B{w.index}.output(t_s, st[{w.index}], None, md[{w.index}])")
+            outputs += store(w.outputs, f"B{w.index}.output(t_s, st[{w.index}], None, md[{w.index}])")
     for w in diagram.source_wirings:
-        out += store(w.outputs, f"B{w.index}.output(t_s, st[{w.index}])")
+        outputs += store(w.outputs, f"B{w.index}.output(t_s, st[{w.index}])")
     for w in diagram.sorted_wirings:
         if isinstance(w.block, DynamicBlock):
             call = f"B{w.index}.output(t_s, st[{w.index}], {u_of(w.inputs)}, md[{w.index}])"
         else:
             call = f"B{w.index}.output({u_of(w.inputs)})"
-        out += store(w.outputs, call)
+        outputs += store(w.outputs, call)
     for w in diagram.sink_wirings:
-        out.append(f"    st[{w.index}] = B{w.index}.update(t_s, st[{w.index}], {u_of(w.inputs)})")
+        outputs.append(f"    st[{w.index}] = B{w.index}.update(t_s, st[{w.index}], {u_of(w.inputs)})")
 
+    out = ["def write_outputs(ctx):",
+           "    t_s = ctx.time_ns * 1e-9",
+           "    sig = ctx.signals; st = ctx.states; md = ctx.modes"] + outputs
     out += ["", "", "def substep(ctx):",
             "    t0 = ctx.time_ns",
             "    t0_s = t0 * 1e-9",
@@ -241,6 +264,7 @@ def _generate_source(diagram) -> str:
             "    # inputs of every dynamic block, read before any state moves (zero-order hold)"]
     for w in diagram.dynamic_wirings:
         out.append(f"    u{w.index} = {u_of(w.inputs)}")
+    finite_terms = []
     for w in diagram.dynamic_wirings:
         b, k = w.block, w.index
         n = len(b.state_names)
@@ -254,25 +278,27 @@ def _generate_source(diagram) -> str:
             out.append("    xn = x")
         if b.witnesses:
             # Sign change of a witness over the step: locate it (the slow path, rare).
-            out.append("    event = False")
+            out += [f"    if m is not ACT{k}[0]:",
+                    f"        ACT{k}[:] = (m, " + "".join(f"W{k}_{j}_active(m), "
+                                                         for j in range(len(b.witnesses))) + ")",
+                    "    event = False"]
             for j, wit in enumerate(b.witnesses):
                 cond = {"rising": "g0 < 0.0 <= g1", "falling": "g0 > 0.0 >= g1",
                         "both": "(g0 < 0.0 <= g1) or (g0 > 0.0 >= g1)"}[wit.direction]
                 guard = "if" if j == 0 else "if not event and"
-                out += [f"    {guard} W{k}_{j}_active(m):",
+                out += [f"    {guard} ACT{k}[{j + 1}]:",
                         f"        g0 = W{k}_{j}(t0_s, x, u{k}, m)",
                         f"        g1 = W{k}_{j}(t1_s, xn, u{k}, m)",
                         f"        event = {cond}"]
             out += ["    if event:",
-                    f"        xn, m = sim._integrate_with_events(ctx, B{k}, t0, H_NS, x, u{k}, m)"]
-        out.append("    x = xn")
-        if n:
-            total = " + ".join(f"x[{i}]" for i in range(n))
-            out.append(f"    if not isfinite({total}):")
-            out.append(f"        raise SimulationError('state is not finite', time_ns=t0 + H_NS, "
-                       f"block=B{k}.name, state=x)")
-        out.append(f"    st[{k}] = x; md[{k}] = m")
-    out += ["    ctx.time_ns = t0 + H_NS", "    write_outputs(ctx)", ""]
+                    f"        xn, m = sim._integrate_with_events(ctx, B{k}, t0, H_NS, x, u{k}, m)",
+                    "        " + "".join(f"xn{k}_{i}, " for i in range(n)) + "= xn"]
+        out.append(f"    st[{k}] = xn; md[{k}] = m")
+        finite_terms += [f"xn{k}_{i}" for i in range(n)]
+    if finite_terms:
+        out += [f"    if not isfinite({' + '.join(finite_terms)}):",
+                "        sim._raise_non_finite(ctx, t0 + H_NS)"]
+    out += ["    ctx.time_ns = t0 + H_NS", "    t_s = t1_s"] + outputs + [""]
     return "\n".join(out)
 
 
@@ -291,17 +317,16 @@ def _rk4_lines(k: int, n: int, input_only: bool = False) -> list[str]:
     def names(p):
         return ", ".join(f"{p}{i}" for i in idx) + ("," if n == 1 else "")
 
+    # the new state, component by component (xnk_i, kept for the finiteness check), then as a tuple
     if input_only:
-        return [
-            f"    {names('x_')} = x",
-            f"    {names('a')} = F{k}(t0_s, x, u{k}, m)",
-            f"    xn = {vec(lambda i: f'x_{i} + H_SIXTH * (a{i} + 2.0 * a{i} + 2.0 * a{i} + a{i})')}",
-        ]
+        new = [f"    xn{k}_{i} = x_{i} + H_SIXTH * (a{i} + 2.0 * a{i} + 2.0 * a{i} + a{i})" for i in idx]
+        return [f"    {names('x_')} = x",
+                f"    {names('a')} = F{k}(t0_s, x, u{k}, m)"] + new + [f"    xn = {vec(lambda i: f'xn{k}_{i}')}"]
+    new = [f"    xn{k}_{i} = x_{i} + H_SIXTH * (a{i} + 2.0 * b{i} + 2.0 * c{i} + d{i})" for i in idx]
     return [
         f"    {names('x_')} = x",
         f"    {names('a')} = F{k}(t0_s, x, u{k}, m)",
         f"    {names('b')} = F{k}(t0_s + H_HALF, {vec(lambda i: f'x_{i} + H_HALF * a{i}')}, u{k}, m)",
         f"    {names('c')} = F{k}(t0_s + H_HALF, {vec(lambda i: f'x_{i} + H_HALF * b{i}')}, u{k}, m)",
         f"    {names('d')} = F{k}(t0_s + H_S, {vec(lambda i: f'x_{i} + H_S * c{i}')}, u{k}, m)",
-        f"    xn = {vec(lambda i: f'x_{i} + H_SIXTH * (a{i} + 2.0 * b{i} + 2.0 * c{i} + d{i})')}",
-    ]
+    ] + new + [f"    xn = {vec(lambda i: f'xn{k}_{i}')}"]
