@@ -225,8 +225,8 @@ class ClutchTransmissionBlock(DynamicBlock):
             gear = new_gear
             locked = False
         capacity = self.clutch_capacity_nm(u)
-        if not held:
-            wheel_sign = sign(x[1]) if x[1] != 0.0 else wheel_sign
+        if not held and x[1] != 0.0:
+            wheel_sign = 1.0 if x[1] > 0.0 else -1.0        # sign(ω_w)
         if locked:
             if abs(self.exerted_torque_nm(x, u, gear, held, wheel_sign)) > capacity:
                 locked = False

@@ -180,13 +180,11 @@ class TransientSlipTyreBlock(DynamicBlock):
         c = self._c_low * share if share > 0.0 else 0.0
         return (dk, (c * slip_speed - f_d) * self._inv_tau)
 
-    def force_n(self, x) -> float:
+    def output(self, t_s, x, u, mode):
+        """F_w = clamp(F_z MF(k) + F_d, ±F_z D); the torque r F_w; the slip k."""
         p = self.tyre
         f = magic_formula(x[0], self.normal_force_n, p.magic_formula_b, p.magic_formula_c,
                           p.magic_formula_d, p.magic_formula_e) + x[1]
         lim = self.force_limit_n
-        return lim if f > lim else (-lim if f < -lim else f)
-
-    def output(self, t_s, x, u, mode):
-        f = self.force_n(x)
+        f = lim if f > lim else (-lim if f < -lim else f)
         return (f, self._r * f, x[0])
