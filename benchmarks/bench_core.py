@@ -1,9 +1,11 @@
 """Benchmark of the simulation core: the 600 s mixed drive, headless, at the default step.
 
 Prints steps per second, the real-time factor (simulated seconds per wall-clock second), peak
-memory, and the ratio to the 200x real-time target; also the same figures at the largest step the
-convergence study accepts (config/scenarios/validation/convergence.yaml), so the trade-off is in
-one place. A benchmark, not a test: it asserts nothing and its numbers depend on the machine.
+memory, and the ratio to the 200x real-time target, at the scenario's step: the default step, the
+largest step the convergence study (config/scenarios/validation/convergence.yaml) finds within its
+bounds. For comparison, the same at 2 ms (the next smaller step of the study) and 1 ms, so the
+trade-off is in one place. A benchmark, not a test: it asserts nothing and its numbers depend on the
+machine (on a shared VM, by +-20 % from run to run: take the best of a few, ``--repeat``).
 
 Run: python benchmarks/bench_core.py [--step S] [--scenario PATH]
 """
@@ -66,11 +68,13 @@ def main(argv=None) -> list[str]:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--scenario", type=Path, default=SCENARIO)
     p.add_argument("--step", type=float, default=None, help="step [s]; default: the scenario's")
-    p.add_argument("--repeat", type=int, default=1)
+    p.add_argument("--repeat", type=int, default=3, help="runs per step; the best is reported")
     args = p.parse_args(argv)
     lines = [_line("core mixed_600s default step", bench(args.scenario, args.step, args.repeat))]
-    if args.step is None:  # for comparison: the finest step the report's subsystem tests used
-        lines.append(_line("core mixed_600s 1 ms step", bench(args.scenario, 0.001, args.repeat)))
+    if args.step is None:  # for comparison: smaller steps of the convergence study
+        for step_s in (0.002, 0.001):
+            lines.append(_line(f"core mixed_600s {step_s * 1e3:g} ms step",
+                               bench(args.scenario, step_s, args.repeat)))
     for line in lines:
         print(line, flush=True)
     return lines

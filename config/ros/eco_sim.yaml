@@ -8,7 +8,7 @@
 eco_sim:
   ros__parameters:
     # fixed step h when no scenario gives one (the default step of the convergence study) [s]
-    step_s: 0.002
+    step_s: 0.0025
     # RK4 sub-steps per step [-]
     substeps: 1
     # sim time to run; 0 = until stopped [s]

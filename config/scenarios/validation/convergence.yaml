@@ -13,10 +13,11 @@ cases:
   mixed_drive:                     # first cycle of the 600 s drive: pull-away, shifts up and
     scenario: mixed_600s.yaml      #   down, cruise, braking to rest
     duration_s: 90.0               # up to standstill [s]
-steps_s: [0.0005, 0.001, 0.002, 0.005, 0.01]   # steps compared [s]
+steps_s: [0.0005, 0.001, 0.002, 0.0025, 0.005, 0.01]  # steps compared [s]
 reference_step_s: 0.0001                        # reference step [s]
 sample_s: 0.01                                  # comparison grid [s]
-default_step_s: 0.002                           # the default step, whose bounds are asserted [s]
+default_step_s: 0.0025                          # the default step, whose bounds are asserted [s]:
+                                                #   the largest step above within every bound
 bounds:                            # largest error allowed at the default step: what a student can
                                    # read off the dashboard and the fuel display
   speed_m_s: 0.25                  # [m/s] (~1 km/h)
