@@ -109,8 +109,10 @@ need make make "make"
 need cc gcc "a C compiler"
 need c++ g++ "a C++ compiler"
 
-# Python: 3.12 preferred, 3.11 accepted. A name on PATH is accepted only if it really runs
-# (a pyenv shim for a version that is not selected exists but fails).
+# Python: 3.12 preferred, 3.11 accepted; the distribution's own interpreter (/usr/bin) before a
+# name on PATH, because Debian and Ubuntu build it with profile-guided and link-time optimisation
+# (a default pyenv build is not: the core benchmark ran ~12 % slower on it). A name on PATH is
+# accepted only if it really runs (a pyenv shim for a version that is not selected exists but fails).
 python_ok() {
     "$1" -c 'import sys; sys.exit(0 if sys.version_info[:2] in ((3, 12), (3, 11)) else 1)' \
         >/dev/null 2>&1
@@ -120,7 +122,7 @@ if [[ -n "${ECO_SIM_PYTHON:-}" ]]; then
     python_ok "$ECO_SIM_PYTHON" || die "ECO_SIM_PYTHON=$ECO_SIM_PYTHON is not a working Python 3.12 or 3.11"
     PYTHON="$ECO_SIM_PYTHON"
 else
-    for cand in python3.12 python3.11 python3; do
+    for cand in /usr/bin/python3.12 /usr/bin/python3.11 python3.12 python3.11 python3; do
         if command -v "$cand" >/dev/null 2>&1 && python_ok "$cand"; then PYTHON="$cand"; break; fi
     done
 fi
@@ -155,9 +157,14 @@ start_s=$SECONDS
 # ---------------------------------------------------------------------------------------------
 if [[ -x "$VENV/bin/python" ]]; then
     have_mm="$("$VENV/bin/python" -c 'import sys; print("%d.%d" % sys.version_info[:2])' 2>/dev/null || echo broken)"
+    have_base="$("$VENV/bin/python" -c 'import os, sys; print(os.path.realpath(sys._base_executable))' 2>/dev/null || echo broken)"
+    want_base="$("$PYTHON" -c 'import os, sys; print(os.path.realpath(sys.executable))')"
     if [[ "$have_mm" != "$PY_MM" ]]; then
         say ".venv has Python $have_mm, want $PY_MM: recreating it"
-        rm -rf "$VENV" "$STAMP_DIR/venv"
+        rm -rf "$VENV" "$STAMP_DIR/venv" "$STAMP_DIR/build"
+    elif [[ "$have_base" != "$want_base" ]]; then
+        say ".venv was made with $have_base, want $want_base: recreating it"
+        rm -rf "$VENV" "$STAMP_DIR/venv" "$STAMP_DIR/build"
     fi
 fi
 if [[ ! -x "$VENV/bin/python" ]]; then

@@ -104,8 +104,9 @@ def test_two_drives_record_the_same_outputs(drives):
     assert len(a) == len(b)
     for x, y in zip(a, b):
         assert x == y, f"{x[0]} at step {x[1]} differs between the two drives"
+    step_ns = load_scenario(SCENARIO).step_ns
     steps = [s for t, s, _ in a if t == "/dashboard"]
-    assert steps[0] == 0 and steps[-1] == DURATION_S * 500      # 2 ms steps, from step 0 on
+    assert steps[0] == 0 and steps[-1] == DURATION_S * 10**9 // step_ns      # from step 0 on
     # the sim's configuration is in the bag once, the same in both, with the override and a hash
     texts = []
     for bag in (bag_a, bag_b):
@@ -114,7 +115,7 @@ def test_two_drives_record_the_same_outputs(drives):
         assert len(msgs) == 1
         texts.append(decoder(c)("/eco_sim/config", msgs[0][3]).data)
     assert texts[0] == texts[1]
-    assert f"duration_s={DURATION_S}" in texts[0] and "lockstep_period_steps: 50" in texts[0]
+    assert f"duration_s={DURATION_S}" in texts[0] and f"lockstep_period_steps: {10**8 // step_ns}" in texts[0]   # 0.1 s
     assert re.search(r"^sha256: [0-9a-f]{64}$", texts[0], re.M), texts[0]
 
 

@@ -11,10 +11,13 @@ import pytest
 import rclpy
 from rclpy.node import Node
 
+from eco_sim.config.scenario import load_scenario
+
 _spec = importlib.util.spec_from_file_location("driver_rosproc", Path(__file__).with_name("rosproc.py"))
 rosproc = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(rosproc)
 
+REPO = Path(__file__).resolve().parents[2]
 SCENARIO = "config/scenarios/pull_away_flat.yaml"
 DURATION_S = 10.0
 
@@ -83,8 +86,9 @@ def test_verify_names_the_first_difference_of_an_altered_bag(scripted_bag, tmp_p
     done = None
     for topic, type_name in c.topics.items():
         w.add_topic(topic, type_name)
+    halfway = int(DURATION_S / 2 * 1e9) // load_scenario(REPO / SCENARIO).step_ns
     for topic, log_ns, step, data in c.messages:
-        if topic == "/vehicle/state" and done is None and step >= 5000:
+        if topic == "/vehicle/state" and done is None and step >= halfway:
             m = deserialize_message(data, VehicleState)
             m.speed_m_s = m.speed_m_s + 1e-9       # the smallest lie
             data, done = serialize_message(m), step

@@ -30,11 +30,13 @@ at every sub-step; it performs the same operations in the same order, at about h
 
 from __future__ import annotations
 
+import linecache
 import math
 
 from eco_sim.errors import SimulationError
 from eco_sim.framework.block import DynamicBlock
 from eco_sim.framework.context import Context, EventRecord
+from eco_sim.framework.inlining import Inliner
 
 _MAX_EVENTS_PER_SUBSTEP = 16
 
@@ -80,7 +82,11 @@ def _crosses(g0: float, g1: float, direction: str) -> bool:
 class Simulator:
     """Runs a :class:`~eco_sim.framework.diagram.Diagram` on contexts at a fixed step."""
 
-    def __init__(self, diagram, step_ns: int, substeps: int = 1, event_tolerance_ns: int = 1):
+    def __init__(self, diagram, step_ns: int, substeps: int = 1, event_tolerance_ns: int = 1,
+                 inline: bool = True):
+        """``inline``: write the blocks' simple methods into the generated sub-step instead of
+        calling them (:mod:`eco_sim.framework.inlining`; the same results, bit for bit). Turn it
+        off to step through a block's methods in a debugger."""
         if not isinstance(step_ns, int) or isinstance(step_ns, bool) or step_ns <= 0:
             raise ValueError(f"step_ns must be a positive integer number of nanoseconds, got {step_ns!r}")
         if not isinstance(substeps, int) or substeps < 1 or step_ns % substeps:
@@ -91,7 +97,6 @@ class Simulator:
         self.substeps = substeps
         self.substep_ns = step_ns // substeps
         self.event_tolerance_ns = max(1, int(event_tolerance_ns))
-        self.source = _generate_source(diagram)
         h_s = self.substep_ns * 1e-9
         namespace = {"isfinite": math.isfinite, "sim": self, "SimulationError": SimulationError,
                      "H_NS": self.substep_ns, "H_S": h_s, "H_HALF": 0.5 * h_s,
@@ -105,8 +110,13 @@ class Simulator:
                     namespace[f"W{w.index}_{j}"] = wit.function
                 if w.block.witnesses:   # [mode, active_0, ...] for the last mode seen
                     namespace[f"ACT{w.index}"] = [object()] + [False] * len(w.block.witnesses)
-        exec(compile(self.source, f"<eco_sim step of {len(diagram.blocks)} blocks>", "exec"),
-             namespace)
+        inliner = Inliner(namespace, enabled=inline)
+        self.source = _generate_source(diagram, inliner)
+        self.inlined_calls = inliner.count
+        filename = f"<eco_sim step of {len(diagram.blocks)} blocks, simulator {id(self):x}>"
+        # in the line cache, so that a traceback through the generated code shows its lines
+        linecache.cache[filename] = (len(self.source), None, self.source.splitlines(True), filename)
+        exec(compile(self.source, filename, "exec"), namespace)
         self._write_outputs = namespace["write_outputs"]
         self._substep = namespace["substep"]
 
@@ -213,15 +223,17 @@ class Simulator:
                               "(chattering witness?)", time_ns=t_ns, block=b.name, state=x)
 
 
-def _generate_source(diagram) -> str:
+def _generate_source(diagram, inliner: Inliner) -> str:
     """Python source of ``substep(ctx)`` and ``write_outputs(ctx)`` for one diagram.
 
     The update algorithm of the module docstring, unrolled over the diagram's blocks with every
     signal index written in: the same operations in the same order as a loop over the blocks would
     do, without the loop's per-block bookkeeping (which cost more than the physics). Read it as
-    ``Simulator(...).source``; block ``k`` of ``diagram.blocks`` is ``Bk``. Three more savings, none
-    of which changes a result:
+    ``Simulator(...).source``; block ``k`` of ``diagram.blocks`` is ``Bk``. More savings, none of
+    which changes a result:
 
+    * the blocks' simple methods are written in rather than called (``inliner``,
+      :mod:`eco_sim.framework.inlining`);
     * the outputs of eq 19-23 are written inside ``substep`` itself (the body of ``write_outputs``
       again), not by a call;
     * a witness's ``active(mode)`` is a pure function of the mode, and a mode is an immutable value
@@ -233,25 +245,29 @@ def _generate_source(diagram) -> str:
     def u_of(ins):
         return "(" + "".join(f"sig[{i}], " for i in ins) + ")"
 
-    def store(outs, call):
-        if not outs:
-            return [f"    {call}"]
-        return ["    " + "".join(f"sig[{i}], " for i in outs) + f"= {call}"]
+    def store(outs, ref, method, args, indent="    "):
+        target = "".join(f"sig[{i}], " for i in outs) if outs else "_"
+        return inliner.call(ref, method, args, target, indent)
 
     outputs = []
     for w in diagram.dynamic_wirings:
-        if not w.block.direct_feedthrough and w.outputs:
-            outputs += store(w.outputs, f"B{w.index}.output(t_s, st[{w.index}], None, md[{w.index}])")
+        b, k = w.block, w.index
+        if not b.direct_feedthrough and w.outputs:
+            outputs += store(w.outputs, f"B{k}.output", b.output, ["t_s", f"st[{k}]", "None", f"md[{k}]"])
     for w in diagram.source_wirings:
-        outputs += store(w.outputs, f"B{w.index}.output(t_s, st[{w.index}])")
+        b, k = w.block, w.index
+        outputs += store(w.outputs, f"B{k}.output", b.output, ["t_s", f"st[{k}]"])
     for w in diagram.sorted_wirings:
-        if isinstance(w.block, DynamicBlock):
-            call = f"B{w.index}.output(t_s, st[{w.index}], {u_of(w.inputs)}, md[{w.index}])"
+        b, k = w.block, w.index
+        if isinstance(b, DynamicBlock):
+            args = ["t_s", f"st[{k}]", u_of(w.inputs), f"md[{k}]"]
         else:
-            call = f"B{w.index}.output({u_of(w.inputs)})"
-        outputs += store(w.outputs, call)
+            args = [u_of(w.inputs)]
+        outputs += store(w.outputs, f"B{k}.output", b.output, args)
     for w in diagram.sink_wirings:
-        outputs.append(f"    st[{w.index}] = B{w.index}.update(t_s, st[{w.index}], {u_of(w.inputs)})")
+        b, k = w.block, w.index
+        outputs += inliner.call(f"B{k}.update", b.update, ["t_s", f"st[{k}]", u_of(w.inputs)],
+                                f"st[{k}]", "    ")
 
     out = ["def write_outputs(ctx):",
            "    t_s = ctx.time_ns * 1e-9",
@@ -271,9 +287,10 @@ def _generate_source(diagram) -> str:
         out.append(f"    # {b.name}: {type(b).__name__}")
         out.append(f"    x = st[{k}]; m = md[{k}]")
         if type(b).update_mode is not DynamicBlock.update_mode:
-            out.append(f"    m, x = B{k}.update_mode(t0_s, x, u{k}, m)")
+            out += inliner.call(f"B{k}.update_mode", b.update_mode, ["t0_s", "x", f"u{k}", "m"],
+                                "m, x", "    ")
         if n:
-            out += _rk4_lines(k, n, b.derivatives_from_input_only)
+            out += _rk4_lines(k, n, b, inliner)
         else:
             out.append("    xn = x")
         if b.witnesses:
@@ -286,10 +303,12 @@ def _generate_source(diagram) -> str:
                 cond = {"rising": "g0 < 0.0 <= g1", "falling": "g0 > 0.0 >= g1",
                         "both": "(g0 < 0.0 <= g1) or (g0 > 0.0 >= g1)"}[wit.direction]
                 guard = "if" if j == 0 else "if not event and"
-                out += [f"    {guard} ACT{k}[{j + 1}]:",
-                        f"        g0 = W{k}_{j}(t0_s, x, u{k}, m)",
-                        f"        g1 = W{k}_{j}(t1_s, xn, u{k}, m)",
-                        f"        event = {cond}"]
+                out.append(f"    {guard} ACT{k}[{j + 1}]:")
+                out += inliner.call(f"W{k}_{j}", wit.function, ["t0_s", "x", f"u{k}", "m"], "g0",
+                                    "        ")
+                out += inliner.call(f"W{k}_{j}", wit.function, ["t1_s", "xn", f"u{k}", "m"], "g1",
+                                    "        ")
+                out.append(f"        event = {cond}")
             out += ["    if event:",
                     f"        xn, m = sim._integrate_with_events(ctx, B{k}, t0, H_NS, x, u{k}, m)",
                     "        " + "".join(f"xn{k}_{i}, " for i in range(n)) + "= xn"]
@@ -302,14 +321,16 @@ def _generate_source(diagram) -> str:
     return "\n".join(out)
 
 
-def _rk4_lines(k: int, n: int, input_only: bool = False) -> list[str]:
+def _rk4_lines(k: int, n: int, block, inliner: Inliner) -> list[str]:
     """:func:`rk4_step` for block ``k`` with ``n`` states, written out: the same operations in the
     same order, so the result is bit-identical to calling it.
 
-    ``input_only``: the derivative depends on the held input alone, so the stages b, c, d equal a;
-    ``f`` is called once and the final combination is the same expression with b = c = d = a.
+    ``block.derivatives_from_input_only``: the derivative depends on the held input alone, so the
+    stages b, c, d equal a; ``f`` is called once and the final combination is the same expression
+    with b = c = d = a.
     """
     idx = range(n)
+    f = block.derivatives
 
     def vec(expr):  # a tuple literal of expr(i) for each state i
         return "(" + "".join(expr(i) + ", " for i in idx) + ")"
@@ -317,16 +338,16 @@ def _rk4_lines(k: int, n: int, input_only: bool = False) -> list[str]:
     def names(p):
         return ", ".join(f"{p}{i}" for i in idx) + ("," if n == 1 else "")
 
-    # the new state, component by component (xnk_i, kept for the finiteness check), then as a tuple
-    if input_only:
+    def stage(result, t, x):
+        return inliner.call(f"F{k}", f, [t, x, f"u{k}", "m"], names(result), "    ")
+
+    lines = [f"    {names('x_')} = x"] + stage("a", "t0_s", "x")
+    if block.derivatives_from_input_only:
         new = [f"    xn{k}_{i} = x_{i} + H_SIXTH * (a{i} + 2.0 * a{i} + 2.0 * a{i} + a{i})" for i in idx]
-        return [f"    {names('x_')} = x",
-                f"    {names('a')} = F{k}(t0_s, x, u{k}, m)"] + new + [f"    xn = {vec(lambda i: f'xn{k}_{i}')}"]
-    new = [f"    xn{k}_{i} = x_{i} + H_SIXTH * (a{i} + 2.0 * b{i} + 2.0 * c{i} + d{i})" for i in idx]
-    return [
-        f"    {names('x_')} = x",
-        f"    {names('a')} = F{k}(t0_s, x, u{k}, m)",
-        f"    {names('b')} = F{k}(t0_s + H_HALF, {vec(lambda i: f'x_{i} + H_HALF * a{i}')}, u{k}, m)",
-        f"    {names('c')} = F{k}(t0_s + H_HALF, {vec(lambda i: f'x_{i} + H_HALF * b{i}')}, u{k}, m)",
-        f"    {names('d')} = F{k}(t0_s + H_S, {vec(lambda i: f'x_{i} + H_S * c{i}')}, u{k}, m)",
-    ] + new + [f"    xn = {vec(lambda i: f'xn{k}_{i}')}"]
+    else:
+        lines += stage("b", "t0_s + H_HALF", vec(lambda i: f"x_{i} + H_HALF * a{i}"))
+        lines += stage("c", "t0_s + H_HALF", vec(lambda i: f"x_{i} + H_HALF * b{i}"))
+        lines += stage("d", "t0_s + H_S", vec(lambda i: f"x_{i} + H_S * c{i}"))
+        new = [f"    xn{k}_{i} = x_{i} + H_SIXTH * (a{i} + 2.0 * b{i} + 2.0 * c{i} + d{i})" for i in idx]
+    # the new state, component by component (xnk_i, kept for the finiteness check), then as a tuple
+    return lines + new + [f"    xn = {vec(lambda i: f'xn{k}_{i}')}"]

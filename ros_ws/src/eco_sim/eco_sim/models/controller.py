@@ -99,7 +99,7 @@ class VehicleControllerBlock(DynamicBlock):
         return ()
 
     def update_mode(self, t_s, x, u, mode):
-        gear = int(round(u[1]))
+        gear = round(u[1])
         if gear != mode[0]:
             return (gear, t_s), x
         return mode, x
@@ -107,7 +107,7 @@ class VehicleControllerBlock(DynamicBlock):
     def output(self, t_s, x, u, mode):
         if u is None:       # initialisation (§6.3): no inputs yet
             return (0.0, 0.0, 0.0)
-        gear = int(round(u[1]))
+        gear = round(u[1])
         last_change = mode[1]
         if gear != mode[0]:     # the gear moved since the last step start: trigger now
             last_change = t_s

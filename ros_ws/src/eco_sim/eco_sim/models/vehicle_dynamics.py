@@ -21,6 +21,7 @@ Rolling resistance uses the report's m g C_RR (no cos θ factor), as eq 10 state
 from __future__ import annotations
 
 import math
+from math import sin
 
 from eco_sim.framework.block import DynamicBlock, Witness
 
@@ -91,7 +92,7 @@ class VehicleDynamicsBlock(DynamicBlock):
         if mode == AT_REST:
             return (0.0, 0.0)
         v = x[1]
-        f = u[0] - self.mg * math.sin(u[1]) - self.aero_n_s2_m2 * v * abs(v) - mode * self.rolling_n
+        f = u[0] - self.mg * sin(u[1]) - self.aero_n_s2_m2 * v * abs(v) - mode * self.rolling_n
         return (v, f * self.inv_mass)
 
     def output(self, t_s, x, u, mode):
