@@ -123,16 +123,24 @@ def test_closures_lambdas_and_stale_source_keep_their_call(tmp_path, monkeypatch
     assert inliner.call("F", lambda t, x, u, m: (0.0,), ["t", "x", "u", "m"], "a0,", "") == \
         ["a0, = F(t, x, u, m)"]
     # a module whose file changed after import: the running code is not the file's code
-    path = tmp_path / "stale_block.py"
-    path.write_text("def f(t_s, x, u, mode):\n    return (x[0] + 1.0,)\n")
-    spec = importlib.util.spec_from_file_location("stale_block", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    assert Inliner({}).call("F", mod.f, ["t", "x", "u", "m"], "a0,", "") != ["a0, = F(t, x, u, m)"]
-    path.write_text("def f(t_s, x, u, mode):\n    return (x[0] + 2.0,)\n")
     import linecache
-    linecache.checkcache(str(path))
-    assert Inliner({}).call("F", mod.f, ["t", "x", "u", "m"], "a0,", "") == ["a0, = F(t, x, u, m)"]
+    mods = []
+    for name, term in (("stale_a", "1.0"), ("stale_b", "3.0")):
+        path = tmp_path / f"{name}.py"
+        path.write_text(f"def f(t_s, x, u, mode):\n    return (x[0] + {term},)\n")
+        spec = importlib.util.spec_from_file_location(name, path)
+        mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)
+        mods.append((mod, path))
+    (a, path_a), (b, path_b) = mods
+    inlined_a = Inliner({}).call("F", a.f, ["t", "x", "u", "m"], "a0,", "")
+    assert inlined_a != ["a0, = F(t, x, u, m)"] and "x[0] + 1.0" in inlined_a[-1]
+    for path in (path_a, path_b):
+        path.write_text("def f(t_s, x, u, mode):\n    return (x[0] + 2.0,)\n")
+        linecache.checkcache(str(path))
+    # b was never read before its file changed: its call stays; a keeps the body it was checked with
+    assert Inliner({}).call("F", b.f, ["t", "x", "u", "m"], "a0,", "") == ["a0, = F(t, x, u, m)"]
+    assert Inliner({}).call("F", a.f, ["t", "x", "u", "m"], "a0,", "") == inlined_a
 
 
 def test_an_error_in_an_inlined_body_is_raised_with_its_line_shown():

@@ -17,18 +17,31 @@ parameter or the argument is not a plain name), every local name gets a prefix o
 cannot meet a name of the sub-step or of another inlined body), ``self`` is the block, the module
 globals the body reads are bound once by name (their values when the simulator is built), and
 ``return e`` becomes ``target = e`` followed by leaving the body (``while True: ... break`` unless
-the only ``return`` is the last statement). The same operations run in the same order, so results
-are bit-identical to the calls (tested on every shipped scenario); anything else keeps its call.
+the only ``return`` is the last statement). Inside a body, ``t = f(...)`` and ``return f(...)``
+statements are inlined in turn when ``f`` is a method of ``self`` (or of one of its attributes) or
+a module function. The same operations run in the same order, so results are bit-identical to the
+calls (tested on every shipped drive); anything else keeps its call. Block parameters and module
+globals are read when the simulator is built: they are fixed by then (:mod:`.block`).
 ``Simulator(..., inline=False)`` turns it off, for stepping through a block in a debugger.
+
+Each function is parsed and checked once (per code object); an inlined call then only substitutes
+names into the function's text template.
 """
 
 from __future__ import annotations
 
 import ast
 import builtins
+import copy
 import inspect
+import re
 import textwrap
 import types
+import weakref
+from dataclasses import dataclass
+
+MAX_DEPTH = 3
+"""Levels of calls inlined inside an inlined body."""
 
 _REJECTED = (ast.For, ast.AsyncFor, ast.While, ast.With, ast.AsyncWith, ast.Try, ast.FunctionDef,
              ast.AsyncFunctionDef, ast.ClassDef, ast.Lambda, ast.ListComp, ast.SetComp,
@@ -39,17 +52,40 @@ if hasattr(ast, "TryStar"):
 if hasattr(ast, "Match"):
     _REJECTED += (ast.Match,)
 
-
-MAX_DEPTH = 3
-"""Levels of calls inlined inside an inlined body."""
-
 _PURE = (ast.Name, ast.Constant, ast.Attribute, ast.Subscript, ast.BinOp, ast.UnaryOp, ast.Tuple,
          ast.Load, ast.operator, ast.unaryop, ast.Slice)
+
+# Placeholders in a template: a name, the return target, a "leave the body" line.
+_NAME = re.compile("\x01(\\w+)\x02")
+_TARGET = "\x03"
+_LEAVE = "\x04"
 
 
 def _pure(expr: ast.expr) -> bool:
     """No call, comparison or other evaluation with effects in ``expr``: it may be moved."""
     return all(isinstance(n, _PURE) for n in ast.walk(expr))
+
+
+@dataclass(frozen=True)
+class _Call:
+    """A top-level ``into = f(args)`` (``into`` None: ``return f(args)``) of a body, as templates."""
+
+    root: str                   # the name ``f`` hangs from (a parameter or a module global)
+    attrs: tuple[str, ...]      # attributes from it to ``f``
+    args: tuple[str, ...]       # argument templates
+    into: str | None            # target template; None for a return
+    text: str                   # the whole statement's template, for when it stays a call
+
+
+@dataclass(frozen=True)
+class _Template:
+    """A function's body, ready to be written in: parsed and checked once."""
+
+    params: tuple[str, ...]
+    stored: frozenset[str]      # names assigned in the body (its locals, and parameters it rebinds)
+    loaded: frozenset[str]      # names read in the body
+    statements: tuple           # per top-level statement: template text, or a _Call
+    simple: bool                # the only return is the last statement: no loop to leave
 
 
 def _function_def(func: types.FunctionType) -> ast.FunctionDef | None:
@@ -81,41 +117,73 @@ def _function_def(func: types.FunctionType) -> ast.FunctionDef | None:
     return fdef
 
 
-def _stored_names(body) -> set[str]:
-    names = set()
-    for stmt in body:
-        for node in ast.walk(stmt):
-            if isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store):
-                names.add(node.id)
-    return names
-
-
-class _Rename(ast.NodeTransformer):
-    def __init__(self, mapping: dict[str, ast.expr]):
-        self.mapping = mapping
+class _ToTemplate(ast.NodeTransformer):
+    """Names -> placeholders; ``return e`` -> ``TARGET = e`` and a LEAVE line."""
 
     def visit_Name(self, node: ast.Name):
-        new = self.mapping.get(node.id)
-        if new is None:
-            return node
-        if isinstance(new, ast.Name):
-            return ast.copy_location(ast.Name(id=new.id, ctx=node.ctx), node)
-        return ast.copy_location(new, node)     # a constant (only ever loaded)
-
-
-class _Returns(ast.NodeTransformer):
-    """``return e`` -> ``target = e; break`` (``break`` left out when ``leave`` is False)."""
-
-    def __init__(self, target: str, leave: bool):
-        self.target, self.leave = target, leave
+        return ast.copy_location(ast.Name(id=f"\x01{node.id}\x02", ctx=node.ctx), node)
 
     def visit_Return(self, node: ast.Return):
-        value = node.value if node.value is not None else ast.Constant(None)
-        out = [ast.Assign(targets=[ast.parse(self.target, mode="eval").body], value=value,
-                          lineno=node.lineno)]
-        if self.leave:
-            out.append(ast.Break())
-        return out
+        value = self.visit(node.value) if node.value is not None else ast.Constant(None)
+        return [ast.Assign(targets=[ast.Name(id=_TARGET, ctx=ast.Store())], value=value,
+                           lineno=node.lineno),
+                ast.Expr(ast.Name(id=_LEAVE, ctx=ast.Load()))]
+
+
+def _text(stmt: ast.AST) -> str:
+    """The template text of a statement or expression (the parsed tree is left as it was)."""
+    new = _ToTemplate().visit(copy.deepcopy(stmt))
+    new = new if isinstance(new, list) else [new]
+    return ast.unparse(ast.fix_missing_locations(ast.Module(body=new, type_ignores=[])))
+
+
+def _nested(stmt: ast.stmt) -> _Call | None:
+    if isinstance(stmt, ast.Assign) and len(stmt.targets) == 1:
+        call, into = stmt.value, _text(stmt.targets[0])
+    elif isinstance(stmt, ast.Return) and stmt.value is not None:
+        call, into = stmt.value, None
+    else:
+        return None
+    if not isinstance(call, ast.Call) or call.keywords or not all(map(_pure, call.args)):
+        return None
+    attrs, func = [], call.func
+    while isinstance(func, ast.Attribute):
+        attrs.append(func.attr)
+        func = func.value
+    if not isinstance(func, ast.Name):
+        return None
+    return _Call(func.id, tuple(reversed(attrs)), tuple(_text(a) for a in call.args), into,
+                 _text(stmt))
+
+
+def _template(func: types.FunctionType) -> _Template | None:
+    fdef = _function_def(func)
+    if fdef is None:
+        return None
+    body = fdef.body
+    if (body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant)
+            and isinstance(body[0].value.value, str)):
+        body = body[1:]                                        # the docstring
+    names = [n for s in body for n in ast.walk(s) if isinstance(n, ast.Name)]
+    returns = sum(isinstance(n, ast.Return) for s in body for n in ast.walk(s))
+    return _Template(
+        params=tuple(a.arg for a in fdef.args.args),
+        stored=frozenset(n.id for n in names if isinstance(n.ctx, ast.Store)),
+        loaded=frozenset(n.id for n in names if isinstance(n.ctx, ast.Load)),
+        statements=tuple(_nested(s) or _text(s) for s in body),
+        simple=bool(body) and returns == 1 and isinstance(body[-1], ast.Return))
+
+
+_TEMPLATES: "weakref.WeakKeyDictionary[types.CodeType, _Template | None]" = \
+    weakref.WeakKeyDictionary()
+"""The template of each code object (its check holds for as long as the code object lives)."""
+
+
+def template_of(func: types.FunctionType) -> _Template | None:
+    code = func.__code__
+    if code not in _TEMPLATES:
+        _TEMPLATES[code] = _template(func)
+    return _TEMPLATES[code]
 
 
 class Inliner:
@@ -129,12 +197,6 @@ class Inliner:
         self.namespace = namespace
         self.enabled = enabled
         self.count = 0          # bodies inlined
-        self._defs: dict[types.FunctionType, ast.FunctionDef | None] = {}
-
-    def _parsed(self, func):
-        if func not in self._defs:
-            self._defs[func] = _function_def(func)
-        return self._defs[func]
 
     def call(self, ref: str, method, args: list[str], target: str, indent: str,
              depth: int = 0) -> list[str]:
@@ -142,9 +204,7 @@ class Inliner:
 
         ``method`` is a bound method or a function; ``args`` are source expressions without side
         effects (names, arithmetic, subscripts, tuple displays), each evaluated once, in order, as
-        a call would, or not at all when the body does not use that parameter. Inside the body, a
-        statement ``t = f(...)`` or ``return f(...)`` whose ``f`` is an attribute of ``self`` or a
-        module global, called with such arguments, is inlined in turn (to ``MAX_DEPTH`` levels).
+        a call would, or not at all when the body does not use that parameter.
         """
         fallback = [f"{indent}{target} = {ref}({', '.join(args)})"]
         if not self.enabled or depth > MAX_DEPTH:
@@ -155,100 +215,72 @@ class Inliner:
             func, bound = method, ()
         else:
             return fallback
-        fdef = self._parsed(func)
-        if fdef is None:
-            return fallback
-        params = [a.arg for a in fdef.args.args]
-        if len(params) != len(bound) + len(args):
+        tpl = template_of(func)
+        if tpl is None or len(tpl.params) != len(bound) + len(args):
             return fallback
         prefix = f"_i{self.count + 1}_"
-        body = fdef.body
-        if (body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant)
-                and isinstance(body[0].value.value, str)):
-            body = body[1:]                                    # the docstring
-        stored = _stored_names(body)
-        loaded = {n.id for s in body for n in ast.walk(s)
-                  if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Load)}
-        mapping: dict[str, ast.expr] = {}
+        names: dict[str, str] = {}             # name in the body -> text in the generated code
+        objects: dict[str, object] = {}        # generated name -> object to bind
         lines: list[str] = []
-        for name, value in zip(params, bound + tuple(args)):
+        for name, value in zip(tpl.params, bound + tuple(args)):
             if not isinstance(value, str):                     # self: bound once in the namespace
-                if name in stored:
+                if name in tpl.stored:
                     return fallback
-                mapping[name] = ast.Name(id=self._bind(prefix + name, value))
-            elif name not in stored and name not in loaded:    # unused (arguments have no
-                continue                                       # side effects: not evaluated)
-            elif name not in stored and value.isidentifier():  # a plain name (or None): as is
-                mapping[name] = ast.parse(value, mode="eval").body
+                names[name] = prefix + name
+                objects[prefix + name] = value
+            elif name not in tpl.stored and name not in tpl.loaded:
+                continue            # unused: its argument has no side effects, so it is not evaluated
+            elif name not in tpl.stored and value.isidentifier():  # a plain name (or None): as is
+                names[name] = value
             else:                                              # evaluated once, into a local
-                mapping[name] = ast.Name(id=prefix + name)
+                names[name] = prefix + name
                 lines.append(f"{indent}{prefix}{name} = {value}")
-        for name in stored - set(params):
-            mapping[name] = ast.Name(id=prefix + name)
-        module_globals = func.__globals__
-        for node in body:
-            for sub in ast.walk(node):
-                if (isinstance(sub, ast.Name) and sub.id not in mapping
-                        and isinstance(sub.ctx, ast.Load)):
-                    if sub.id in module_globals:
-                        mapping[sub.id] = ast.Name(id=self._bind(f"{prefix}g_{sub.id}",
-                                                                 module_globals[sub.id]))
-                    elif not hasattr(builtins, sub.id):
-                        return fallback                        # would raise NameError: keep it so
+        for name in tpl.stored - set(tpl.params):
+            names[name] = prefix + name
+        for name in tpl.loaded - names.keys():
+            if name in func.__globals__:
+                names[name] = f"{prefix}g_{name}"
+                objects[names[name]] = func.__globals__[name]
+            elif hasattr(builtins, name):
+                names[name] = name
+            else:
+                return fallback                                # would raise NameError: keep it so
         self.count += 1
-        renamed = [_Rename(mapping).visit(ast.parse(ast.unparse(s)).body[0]) for s in body]
-        returns = sum(isinstance(n, ast.Return) for s in renamed for n in ast.walk(s))
-        simple = returns == 1 and isinstance(renamed[-1], ast.Return)
-        inner = indent if simple else indent + "    "
+        self.namespace.update(objects)
+        inner = indent if tpl.simple else indent + "    "
+        fill = lambda text: _NAME.sub(lambda m: names[m.group(1)], text)   # noqa: E731
         out = []
-        for s in renamed:
-            nested = self._nested_call(s, target, inner, depth)
-            if nested is not None:
-                out += nested
-                if isinstance(s, ast.Return) and not simple:
-                    out.append(f"{inner}break")
-                continue
-            new = _Returns(target, leave=not simple).visit(s)
-            new = new if isinstance(new, list) else [new]
-            text = ast.unparse(ast.fix_missing_locations(ast.Module(body=new, type_ignores=[])))
-            out += [inner + line for line in text.splitlines()]
-        if simple:
+        for stmt in tpl.statements:
+            if isinstance(stmt, _Call):
+                nested = self._nested_lines(stmt, names, target, inner, depth, fill)
+                if nested is not None:
+                    out += nested
+                    if stmt.into is None and not tpl.simple:
+                        out.append(f"{inner}break")
+                    continue
+                stmt = stmt.text
+            for line in stmt.splitlines():
+                if line.strip() == _LEAVE:
+                    if not tpl.simple:
+                        out.append(inner + line.replace(_LEAVE, "break"))
+                else:
+                    out.append(inner + fill(line).replace(_TARGET, target))
+        if tpl.simple:
             return lines + out
         return lines + [f"{indent}while True:"] + out + [f"{inner}{target} = None", f"{inner}break"]
 
-    def _nested_call(self, stmt, target: str, indent: str, depth: int) -> list[str] | None:
-        """``t = f(args)`` / ``return f(args)`` at the top of a body, inlined; else None."""
-        if isinstance(stmt, ast.Assign) and len(stmt.targets) == 1:
-            call, into = stmt.value, ast.unparse(stmt.targets[0])
-        elif isinstance(stmt, ast.Return) and stmt.value is not None:
-            call, into = stmt.value, target
-        else:
+    def _nested_lines(self, stmt: _Call, names, target, indent, depth, fill):
+        """The inlined lines of a top-level call statement of a body, or None to keep it."""
+        obj = self.namespace.get(names.get(stmt.root, ""), None)
+        if obj is None:
             return None
-        if not isinstance(call, ast.Call) or call.keywords or not all(map(_pure, call.args)):
-            return None
-        method = self._resolve(call.func)
-        if method is None:
-            return None
-        lines = self.call(ast.unparse(call.func), method, [ast.unparse(a) for a in call.args],
-                          into, indent, depth + 1)
-        return lines
-
-    def _resolve(self, func: ast.expr):
-        """The object ``func`` (a bound name, then attributes) stands for now, or None."""
-        attrs = []
-        while isinstance(func, ast.Attribute):
-            attrs.append(func.attr)
-            func = func.value
-        if not isinstance(func, ast.Name) or func.id not in self.namespace:
-            return None
-        obj = self.namespace[func.id]
         try:
-            for a in reversed(attrs):
+            for a in stmt.attrs:
                 obj = getattr(obj, a)
         except AttributeError:
             return None
-        return obj if isinstance(obj, (types.MethodType, types.FunctionType)) else None
-
-    def _bind(self, name: str, value) -> str:
-        self.namespace[name] = value
-        return name
+        if not isinstance(obj, (types.MethodType, types.FunctionType)):
+            return None
+        ref = ".".join((names[stmt.root],) + stmt.attrs)
+        into = target if stmt.into is None else fill(stmt.into)
+        return self.call(ref, obj, [fill(a) for a in stmt.args], into, indent, depth + 1)
