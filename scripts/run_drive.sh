@@ -93,7 +93,8 @@ wait_for_line() {   # wait_for_line FILE TEXT SECONDS PID
 
 START_NS=$(date +%s%N)
 mkdir -p "$(dirname "$BAG")"
-echo "run_drive: UDDS with the cycle follower through the ROS sim (lockstep, step 2 ms)${DURATION:+, first $DURATION s}"
+STEP_MS=$(python -c "import sys, yaml; print(f'{yaml.safe_load(open(sys.argv[1]))[\"step_s\"] * 1e3:g}')" "$SCENARIO")
+echo "run_drive: UDDS with the cycle follower through the ROS sim (lockstep, step $STEP_MS ms)${DURATION:+, first $DURATION s}"
 echo "run_drive: recording to $BAG"
 
 eco-record -o "$BAG" --scenario "$SCENARIO" "${SIM_SET[@]}" \
