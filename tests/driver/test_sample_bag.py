@@ -41,3 +41,12 @@ def test_sample_bag_opens_with_rosbags_mcap_and_eco_bag():
     assert "sha256" in r.stdout and "(matches its content)" in r.stdout
     assert "L/100 km" in r.stdout
     assert (SAMPLE / "drive.png").stat().st_size > 10_000
+
+
+def test_sample_bag_still_re_simulates_identically():
+    """Replay is exact across revisions: the current code re-simulates the sample's drive from the
+    bag alone to the same bits. A deliberate change of the models breaks this; then record the
+    sample again (bags/README.md)."""
+    r = rosproc.run("eco-bag", "verify", str(SAMPLE), timeout=120)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert r.stdout.startswith("identical: ") and "over steps 0..48000" in r.stdout

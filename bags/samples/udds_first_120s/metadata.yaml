@@ -134,8 +134,8 @@ rosbag2_bagfile_information:
       nanoseconds: 120000000000
     message_count: 15541
   custom_data:
-    eco_sim.config_sha256: 3459dab7785a9d744d3a6d0f12b365cf22279ad9358041d73e3aed3e08f5b975
-    eco_sim.git_revision: c7dbcd8725bca60f8122b0071fe190d2fc74d3d2
+    eco_sim.config_sha256: ab1b2c8d8d0541330536275a73f0336f9c390382cfe9c3c17a3b84cd7633dc89
+    eco_sim.git_revision: 1290ee1eb9a09a9bf5f85d1e70bdb19d9ddb3a58
     eco_sim.driver: eco-cycle-follower cycle=config/cycles/udds.csv gains=config/drivers/cycle_follower.yaml
-    eco_sim.step_ns: '2000000'
+    eco_sim.step_ns: '2500000'
   ros_distro: jazzy
