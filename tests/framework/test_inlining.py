@@ -218,3 +218,12 @@ def test_module_level_function_and_witness_of_another_object_are_inlined():
         s.advance(c, 5)
     assert ctxs[0].states == ctxs[1].states and ctxs[0].events == ctxs[1].events
     assert abs(ctxs[0].events[0].time_ns - 1_000_000_000) <= 1      # the stop, at 1 s
+
+
+def test_environment_switch_turns_inlining_off(monkeypatch):
+    monkeypatch.setenv("ECO_SIM_INLINE", "0")
+    assert _tricky_sim(None).inlined_calls == 0
+    monkeypatch.setenv("ECO_SIM_INLINE", "1")
+    assert _tricky_sim(None).inlined_calls > 0
+    monkeypatch.delenv("ECO_SIM_INLINE")
+    assert _tricky_sim(None).inlined_calls > 0

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import linecache
 import math
+import os
 
 from eco_sim.errors import SimulationError
 from eco_sim.framework.block import DynamicBlock
@@ -83,10 +84,12 @@ class Simulator:
     """Runs a :class:`~eco_sim.framework.diagram.Diagram` on contexts at a fixed step."""
 
     def __init__(self, diagram, step_ns: int, substeps: int = 1, event_tolerance_ns: int = 1,
-                 inline: bool = True):
+                 inline: bool | None = None):
         """``inline``: write the blocks' simple methods into the generated sub-step instead of
         calling them (:mod:`eco_sim.framework.inlining`; the same results, bit for bit). Turn it
-        off to step through a block's methods in a debugger."""
+        off to stop at a breakpoint in a block's method: ``inline=False``, or for every simulator
+        of a process (the ROS sim, ``eco-sim run``) the environment variable ``ECO_SIM_INLINE=0``.
+        Default (None): on unless ``ECO_SIM_INLINE=0``."""
         if not isinstance(step_ns, int) or isinstance(step_ns, bool) or step_ns <= 0:
             raise ValueError(f"step_ns must be a positive integer number of nanoseconds, got {step_ns!r}")
         if not isinstance(substeps, int) or substeps < 1 or step_ns % substeps:
@@ -110,6 +113,8 @@ class Simulator:
                     namespace[f"W{w.index}_{j}"] = wit.function
                 if w.block.witnesses:   # [mode, active_0, ...] for the last mode seen
                     namespace[f"ACT{w.index}"] = [object()] + [False] * len(w.block.witnesses)
+        if inline is None:
+            inline = os.environ.get("ECO_SIM_INLINE", "1") != "0"
         inliner = Inliner(namespace, enabled=inline)
         self.source = _generate_source(diagram, inliner)
         self.inlined_calls = inliner.count
