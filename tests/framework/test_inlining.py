@@ -227,3 +227,14 @@ def test_environment_switch_turns_inlining_off(monkeypatch):
     assert _tricky_sim(None).inlined_calls > 0
     monkeypatch.delenv("ECO_SIM_INLINE")
     assert _tricky_sim(None).inlined_calls > 0
+
+
+def test_generated_source_leaves_the_line_cache_with_its_simulator():
+    import gc
+    import linecache
+    sim = _tricky_sim(True)
+    names = [n for n in linecache.cache if n.startswith("<eco_sim step") and f"{id(sim):x}" in n]
+    assert len(names) == 1
+    del sim
+    gc.collect()
+    assert names[0] not in linecache.cache

@@ -33,6 +33,7 @@ from __future__ import annotations
 import linecache
 import math
 import os
+import weakref
 
 from eco_sim.errors import SimulationError
 from eco_sim.framework.block import DynamicBlock
@@ -120,7 +121,9 @@ class Simulator:
         self.inlined_calls = inliner.count
         filename = f"<eco_sim step of {len(diagram.blocks)} blocks, simulator {id(self):x}>"
         # in the line cache, so that a traceback through the generated code shows its lines
+        # (for as long as this simulator lives)
         linecache.cache[filename] = (len(self.source), None, self.source.splitlines(True), filename)
+        weakref.finalize(self, linecache.cache.pop, filename, None)
         exec(compile(self.source, filename, "exec"), namespace)
         self._write_outputs = namespace["write_outputs"]
         self._substep = namespace["substep"]
