@@ -65,3 +65,16 @@ def wait_for(predicate, timeout: float, what: str, spin=None):
 def wait_subscribed(node, topic: str, node_name: str, timeout: float = 20.0):
     wait_for(lambda: any(i.node_name == node_name for i in node.get_subscriptions_info_by_topic(topic)),
              timeout, f"{node_name} to subscribe {topic}")
+
+
+SIM_OUTPUTS = ("/clock", "/odom", "/joint_states", "/dashboard", "/diagnostics", "/engine/state",
+               "/drivetrain/state", "/wheel/state", "/vehicle/state", "/road/state",
+               "/controller/state", "/driver/pedal_applied")
+"""The topics the sim publishes from step 0 on (scripts/run_drive.sh waits for the same)."""
+
+
+def wait_for_recorder_args() -> list[str]:
+    """``sim`` arguments that hold step 0 until each of SIM_OUTPUTS has a subscriber (a recorder
+    started first), so the bag has step 0 as well: otherwise the paused sim's first round can go
+    out before the recorder's readers have matched, and verify rightly calls the bag incomplete."""
+    return [a for t in SIM_OUTPUTS for a in ("--wait-for", t)]

@@ -118,7 +118,8 @@ def keyboard_drive(ros, tmp_path_factory):
     rec = rosproc.start("eco-record", "-o", str(bag), "--scenario", SCENARIO, "-x", "^/joy$",
                         "--driver", "keyboard config/drivers/keyboard.yaml")
     sim = rosproc.start("sim", "--config", "config/ros/eco_sim.yaml", "--scenario", SCENARIO,
-                        "--external-driver", "--realtime", "--duration", str(SIM_BOUND_S), "--paused")
+                        "--external-driver", "--realtime", "--duration", str(SIM_BOUND_S), "--paused",
+                        *rosproc.wait_for_recorder_args())
     term = Terminal(spin)
     rng = random.Random(20240605)
     try:

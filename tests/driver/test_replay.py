@@ -45,7 +45,8 @@ def scripted_bag(ros, tmp_path_factory):
                         "--driver", "scripted config/drivers/pull_away_schedule.yaml")
     drv = rosproc.start("eco-scripted-driver", "--ros-args", "-p", "exit_at_end:=false")
     sim = rosproc.start("sim", "--config", "config/ros/eco_sim.yaml", "--scenario", SCENARIO,
-                        "--external-driver", "--duration", str(DURATION_S), "--paused")
+                        "--external-driver", "--duration", str(DURATION_S), "--paused",
+                        *rosproc.wait_for_recorder_args())
     try:
         client = ros.create_client(SetPaused, "/eco_sim/set_paused")
         assert client.wait_for_service(timeout_sec=30), "the sim's set_paused service"
