@@ -53,7 +53,8 @@ class Tricky(DynamicBlock):
     def derivatives(self, t_s, x, u, mode):
         sig, x_0 = x            # the sub-step's own names, as locals of the body
         a0 = u[0] - sig
-        if a0 > LIMIT:
+        g_LIMIT = 0.0           # a local named like a bound global would be by a careless prefix
+        if a0 > LIMIT + g_LIMIT:
             return (LIMIT, x_0 * 0.0 + sig)
         x = (abs(a0), sig)      # reassigns the parameter: the caller's x must not change
         if mode < 0:
@@ -103,7 +104,7 @@ def test_tricky_block_inlined_gives_the_calls_results_bit_for_bit():
     inlined, called = _tricky_sim(True), _tricky_sim(False)
     assert called.inlined_calls == 0
     assert inlined.inlined_calls >= 6          # update_mode, 4 stages, output (not Doubler)
-    assert "_g_LIMIT" in inlined.source
+    assert re.search(r"\b_g\d+_LIMIT\b", inlined.source)       # the module global, bound by name
     assert not re.search(r"\bfor\b.*\bin\b", inlined.source.split("def substep")[1])
     assert "B2.output(" in inlined.source      # the loop kept its call
     a, b = _trajectory(inlined), _trajectory(called)

@@ -218,7 +218,11 @@ class Inliner:
         tpl = template_of(func)
         if tpl is None or len(tpl.params) != len(bound) + len(args):
             return fallback
-        prefix = f"_i{self.count + 1}_"
+        # The body's locals become _l<n>_<name>, the globals it reads _g<n>_<name>, its self
+        # _o<n>_<name>: prefixes that neither each other, nor the generated code's own names, nor
+        # another inlined body's can produce (an identifier does not start with a digit).
+        n = self.count + 1
+        prefix, glob, obj = f"_l{n}_", f"_g{n}_", f"_o{n}_"
         names: dict[str, str] = {}             # name in the body -> text in the generated code
         objects: dict[str, object] = {}        # generated name -> object to bind
         lines: list[str] = []
@@ -226,8 +230,8 @@ class Inliner:
             if not isinstance(value, str):                     # self: bound once in the namespace
                 if name in tpl.stored:
                     return fallback
-                names[name] = prefix + name
-                objects[prefix + name] = value
+                names[name] = obj + name
+                objects[obj + name] = value
             elif name not in tpl.stored and name not in tpl.loaded:
                 continue            # unused: its argument has no side effects, so it is not evaluated
             elif name not in tpl.stored and value.isidentifier():  # a plain name (or None): as is
@@ -239,7 +243,7 @@ class Inliner:
             names[name] = prefix + name
         for name in tpl.loaded - names.keys():
             if name in func.__globals__:
-                names[name] = f"{prefix}g_{name}"
+                names[name] = glob + name
                 objects[names[name]] = func.__globals__[name]
             elif hasattr(builtins, name):
                 names[name] = name
