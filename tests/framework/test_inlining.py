@@ -154,7 +154,7 @@ def test_an_error_in_an_inlined_body_is_raised_with_its_line_shown():
     b.add(Ramp("ramp"))
     b.add(Breaks("t"))
     b.connect("ramp.y", "t.u")
-    sim = Simulator(b.build(), step_ns=10_000_000)
+    sim = Simulator(b.build(), step_ns=10_000_000, inline=True)
     assert sim.inlined_calls >= 4
     ctx = sim.create_context()
     with pytest.raises(ZeroDivisionError) as err:
