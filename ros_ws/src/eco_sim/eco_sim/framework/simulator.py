@@ -25,7 +25,9 @@ Everything is deterministic: the same diagram, context and inputs give bit-ident
 
 For speed the simulator writes this algorithm out once per diagram as straight-line Python, with
 every signal index filled in (``Simulator.source`` shows it), instead of looping over the blocks
-at every sub-step; it performs the same operations in the same order, at about half the cost.
+at every sub-step, and copies the blocks' simple methods into it instead of calling them
+(:mod:`eco_sim.framework.inlining`): the same operations in the same order, at about 0.4 of the
+cost of the loop.
 """
 
 from __future__ import annotations
