@@ -226,7 +226,7 @@ class ClutchTransmissionBlock(DynamicBlock):
             locked = False
         capacity = self.clutch_capacity_nm(u)
         if not held and x[1] != 0.0:
-            wheel_sign = 1.0 if x[1] > 0.0 else -1.0        # sign(ω_w)
+            wheel_sign = sign(x[1])
         if locked:
             if abs(self.exerted_torque_nm(x, u, gear, held, wheel_sign)) > capacity:
                 locked = False

@@ -95,13 +95,8 @@ class Road:
         return self._point_in(self.segment_index(position_m), position_m)
 
     def gradient_and_point(self, position_m: float) -> tuple[float, float, float, float]:
-        """(θ, x, y, z): :meth:`gradient_rad` and :meth:`point_m`, with one segment search.
-
-        Called at every sub-step, so the search of :meth:`segment_index` is written in here.
-        """
-        i = bisect_right(self._starts, position_m) - 1
-        if i < 0:
-            i = 0
+        """(θ, x, y, z): :meth:`gradient_rad` and :meth:`point_m`, with one segment search."""
+        i = self.segment_index(position_m)
         return (self.segment_gradients_rad[i],) + self._point_in(i, position_m)
 
     def _point_in(self, i: int, position_m: float) -> tuple[float, float, float]:

@@ -90,11 +90,11 @@ class ShiftingDriverBlock(DynamicBlock):
 
     def update_mode(self, t_s, x, u, mode):
         gear, last_ns = mode
-        t = round(t_s * 1e9)            # _time_ns(t_s), written in: called every step
+        t = _time_ns(t_s)
         if t - last_ns < self.hold_ns:
             return mode, x
         new = shift_gear(self.strategy, gear, u[0], self.top_gear)
         return ((new, t) if new != gear else mode), x
 
     def output(self, t_s, x, u, mode):
-        return self.pedals.at(round(t_s * 1e9), float(mode[0]))      # _time_ns(t_s)
+        return self.pedals.at(_time_ns(t_s), float(mode[0]))
