@@ -369,7 +369,7 @@ def _resimulate(scenario_path, overrides, params_file, inputs, outputs, publish_
     captured: dict[str, list[bytes]] = defaultdict(list)
 
     def hook(topic, msg):
-        captured[topic].append(serialize_message(msg))
+        captured[topic].append(msg if isinstance(msg, bytes) else serialize_message(msg))
 
     out = {"compared": 0, "topics": 0, "through": None, "missing": 0, "first_missing": None,
            "difference": None, "inconsistent": None, "step_ns": scenario.step_ns}

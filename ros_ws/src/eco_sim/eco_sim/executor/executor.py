@@ -65,6 +65,7 @@ from rclpy.serialization import serialize_message
 from rclpy.task import Future
 
 from eco_sim.executor.canonical import canonical_cdr, type_name
+from eco_sim.executor.idle import ServiceWait
 from eco_sim.executor.settings import PARAMETERS
 from eco_sim.executor.settings import PARAMETERS as SETTINGS_NAMES
 from eco_sim.executor.wiring import build_component_diagram
@@ -116,6 +117,10 @@ GRAPH_CHECK_PERIOD_S = 1.0
 """Wall time between two looks at the ROS graph for another simulator on the domain [s]."""
 END_OF_RUN_ACK_TIMEOUT_S = 5.0
 """Wall time the sim waits at the end of a run for its subscribers to acknowledge the last messages [s]."""
+IDLE_SPIN_PERIOD_S = 1.0
+"""While running, the ROS executor is spun when a service request is waiting
+(:class:`~eco_sim.executor.idle.ServiceWait`), and at least this often anyway (QoS events, the
+look at the graph) [s]."""
 
 
 class OtherSimulatorError(RuntimeError):
@@ -137,7 +142,9 @@ class Digest:
         self.rows: dict[int, list[float]] = {}
 
     def __call__(self, topic: str, msg) -> None:
-        data = canonical_cdr(serialize_message(msg), type_name(msg))
+        # bytes: what an encoder published, canonical already (zero padding, checked at bind)
+        data = msg if isinstance(msg, bytes) else canonical_cdr(serialize_message(msg),
+                                                                type_name(msg))
         entry = self.topics.get(topic)
         if entry is None:
             entry = self.topics[topic] = [0, hashlib.sha256()]
@@ -213,6 +220,8 @@ class DeterministicExecutor:
         self.finished = False
         self.verdict = ""               # why a run ended early ("" otherwise)
         self._last_spin = time.monotonic()
+        self._last_look = self._last_spin     # the last look for a waiting service request
+        self._service_wait = None             # during run(): the services' wait set
         self._arrivals = []             # (step, accepted) of the demands offered this period
         self._controller_seen = {}      # participant -> (wall time, state topics it subscribes)
         self._beat = self._last_spin    # wall time of the last publication (paused repeats)
@@ -656,9 +665,22 @@ class DeterministicExecutor:
         self._last_spin = time.monotonic()
 
     def _spin_if_due(self) -> None:
-        """Spin callbacks once if spin_period_s of wall time has passed since the last spin:
+        """Serve waiting requests if spin_period_s of wall time has passed since the last look:
         services are answered at any rate, also when the sim cannot keep up."""
-        if time.monotonic() - self._last_spin >= self.settings.spin_period_s:
+        if time.monotonic() - self._last_look >= self.settings.spin_period_s:
+            self._serve(0.0)
+
+    def _serve(self, timeout_s: float) -> None:
+        """Wait up to ``timeout_s`` of wall time (0: only look) for a service request, asleep
+        (:class:`~eco_sim.executor.idle.ServiceWait`); spin the ROS executor once if one is
+        waiting, or if IDLE_SPIN_PERIOD_S has passed since the last spin. Outside a run: spin."""
+        waiter = self._service_wait
+        if waiter is None:
+            self.spin(timeout_s)
+            return
+        ready = waiter.wait(timeout_s)
+        self._last_look = now = time.monotonic()
+        if ready or now - self._last_spin >= IDLE_SPIN_PERIOD_S:
             self.spin(0.0)
 
     def _pace(self) -> None:
@@ -676,7 +698,7 @@ class DeterministicExecutor:
             self._spin_if_due()     # an unreachable rate must not starve the services
             return
         while now < deadline and not self.stop_requested:
-            self.spin(min((deadline - now) * 1e-9, 0.05))
+            self._serve(min((deadline - now) * 1e-9, 0.05))
             if self._anchor is None or self.paused:   # a service changed the pacing
                 return
             now = time.monotonic_ns()
@@ -873,6 +895,7 @@ class DeterministicExecutor:
         self._beat = time.monotonic()
         period = s.lockstep_period_steps
         advance = self.sim.advance
+        self._service_wait = ServiceWait(self.ros.get_nodes(), self.node.context)
         while rclpy.ok(context=self.node.context) and not self.stop_requested:
             ctx = self.ctx
             k = ctx.step
@@ -921,8 +944,10 @@ class DeterministicExecutor:
             if self.rate_factor > 0.0 and not self.paused:
                 if k % pub_every == 0:
                     self._pace()
-            elif time.monotonic() - self._last_spin >= spin_wall_s:
-                self.spin(0.0)
+            elif time.monotonic() - self._last_look >= spin_wall_s:
+                self._serve(0.0)
+        self._service_wait.close()
+        self._service_wait = None
         self.finished = True
         self.publish_all()
         if self.ctx.step % diag_every:

@@ -52,19 +52,30 @@ class MessageFiller:
     has them) to the context's time and step.
     """
 
-    def __init__(self, topic):
+    def __init__(self, topic, computed: Mapping[str, int] | None = None):
         self.spec = topic
         self.topic = self.name = topic.name
         self.msg_type = message_class(topic.msg_type)
-        self.msg = self.msg_type()
-        for path, value in topic.constants.items():
-            self._set(path.split("."), value)
+        self.msg = self._template()
         self.has_header = hasattr(self.msg, "header")
         self.has_step = hasattr(self.msg, "step")
         self._fill: list[tuple] = []
+        #: Fields the publisher computes itself (``{path: number of values}``, e.g. the joint
+        #: positions), passed to :attr:`encode` as ``extra`` in that order.
+        self.computed = dict(computed or {})
+        #: ``encode(sig, step, sec, nanosec, extra=())`` → the message's CDR bytes
+        #: (:mod:`eco_sim.nodes.cdr`), or None: :meth:`fill` the message object instead.
+        self.encode = None
+        self.encode_problem = ""
 
-    def _set(self, path, value):
-        target = self.msg
+    def _template(self):
+        msg = self.msg_type()
+        for path, value in self.spec.constants.items():
+            self._set(path.split("."), value, msg)
+        return msg
+
+    def _set(self, path, value, msg=None):
+        target = self.msg if msg is None else msg
         for name in path[:-1]:
             target = getattr(target, name)
         setattr(target, path[-1], value)
@@ -80,6 +91,62 @@ class MessageFiller:
             else:
                 fill.append((path, tuple(signal_index(r) for r, _ in refs), 1.0, kind, True))
         self._fill = fill
+        self.encode, self.encode_problem = self._compile_encoder()
+
+    def _compile_encoder(self):
+        """The CDR encoder of this topic from the same field map as :meth:`fill`, checked against
+        the middleware's serialisation of filled messages (:mod:`eco_sim.nodes.cdr`); (None, why)
+        where it cannot be used."""
+        from rclpy.serialization import deserialize_message, serialize_message
+
+        from eco_sim.nodes import cdr
+        dynamic: dict = {}
+        names = {}
+        for path, idx, scale, kind, array in self._fill:
+            key = ".".join(path)
+            if array:
+                dynamic[key] = tuple(f"sig[{i}]" for i in idx)
+            elif kind == "bool":
+                dynamic[key] = (f"sig[{idx}] > 0.5",)
+            elif kind == "int":
+                dynamic[key] = (f"round(sig[{idx}])",)
+            elif scale != 1.0:
+                names[f"S{len(names)}"] = scale
+                dynamic[key] = (f"sig[{idx}] * S{len(names) - 1}",)
+            else:
+                dynamic[key] = (f"sig[{idx}]",)
+        if self.has_header:
+            dynamic["header.stamp.sec"] = ("sec",)
+            dynamic["header.stamp.nanosec"] = ("nanosec",)
+        if self.has_step:
+            dynamic["step"] = ("step",)
+        j = 0
+        for key, n in self.computed.items():
+            dynamic[key] = tuple(f"extra[{j + m}]" for m in range(n))
+            j += n
+        dynamic["__names__"] = names
+        try:
+            encode = cdr.compile_encoder(self.msg_type, dynamic, self._template())
+        except cdr.Unsupported as e:
+            return None, str(e)
+        # Check: two probe signal vectors (bools both ways, integers in range, no NaN).
+        n = 1 + max([i for _, idx, _, _, a in self._fill for i in (idx if a else (idx,))],
+                    default=0)
+        from builtin_interfaces.msg import Time
+        for probe, step, sec, nanosec in (([(i % 23) + 0.375 for i in range(n)], 98765, 12, 345678901),
+                                          ([(i * 7 % 5) * 0.25 for i in range(n)], 3, 0, 2500000)):
+            extra = [0.125 * (m + 1) for m in range(j)]
+            msg = self.fill(_Probe(probe, step), Time(sec=sec, nanosec=nanosec))
+            k = 0
+            for key, m in self.computed.items():
+                self._set(key.split("."), extra[k:k + m])
+                k += m
+            data = encode(probe, step, sec, nanosec, extra)
+            if not cdr.same_bytes(data, serialize_message(msg), encode.padding) or \
+                    deserialize_message(data, self.msg_type) != msg:
+                return None, "the encoded bytes differ from the middleware's"
+        self.msg = self._template()
+        return encode, ""
 
     def fill(self, ctx, stamp):
         msg, sig = self.msg, ctx.signals
@@ -103,6 +170,13 @@ class MessageFiller:
                 target = getattr(target, name)
             setattr(target, path[-1], v)
         return msg
+
+
+class _Probe:
+    """A stand-in context for the encoder check: signals and a step."""
+
+    def __init__(self, signals, step):
+        self.signals, self.step = signals, step
 
 
 def _is_array(ref) -> bool:
@@ -253,9 +327,13 @@ class Component(Node):
             o.bind(signal_index)
 
     def publish(self, ctx, stamp, hook=None) -> None:
-        """Fill and publish every topic from ``ctx.signals`` at the context's time and step."""
+        """Publish every topic from ``ctx.signals`` at the context's time and step: its CDR bytes
+        (:attr:`MessageFiller.encode`), or the filled message where there is no encoder.
+        ``hook(topic, data)`` receives what was published (bytes or the message)."""
+        sig, step, sec, nanosec = ctx.signals, ctx.step, stamp.sec, stamp.nanosec
         for o, pub in zip(self.outputs, self._publishers):
-            msg = o.fill(ctx, stamp)
-            pub.publish(msg)
+            encode = o.encode
+            data = encode(sig, step, sec, nanosec) if encode is not None else o.fill(ctx, stamp)
+            pub.publish(data)
             if hook is not None:
-                hook(o.name, msg)
+                hook(o.name, data)

@@ -71,7 +71,9 @@ class StandardOutputs:
     """Publishers and fillers of the simulator node's topics (:data:`eco_sim.description.SIM`)."""
 
     def __init__(self, node, qos, topic_prefix: str = ""):
-        self.fillers = {t.name: MessageFiller(t) for t in SIM.topics
+        # /joint_states' positions are integrated here, not a signal: the encoder's ``extra``
+        computed = {"/joint_states": {"position": len(JOINTS)}}
+        self.fillers = {t.name: MessageFiller(t, computed.get(t.name)) for t in SIM.topics
                         if t.name not in ("/clock", "/diagnostics", "/tf")}
         types = {"/clock": Clock, "/diagnostics": DiagnosticArray}
         types.update({name: f.msg_type for name, f in self.fillers.items()})
@@ -87,25 +89,46 @@ class StandardOutputs:
         self.clock = Clock()
         self.diag = DiagnosticArray()
         self.joints = JointPositions()
+        from eco_sim.nodes import cdr
+        self._clock_encode = cdr.compile_encoder(
+            Clock, {"clock.sec": ("sec",), "clock.nanosec": ("nanosec",)}, Clock())
+        self._velocity = ()
 
     def bind(self, diagram, vehicle=None):
         for f in self.fillers.values():
             f.bind(diagram.signal_index)
+        joints = self.fillers.get("/joint_states")
+        if joints is not None:   # the signals of the joint velocities, for the positions
+            self._velocity = next((idx for path, idx, *_ in joints._fill if path == ["velocity"]), ())
         self.reset_positions()
 
     def reset_positions(self):
         self.joints.reset()
 
     def publish(self, ctx, stamp, hook=None):
-        self.clock.clock = stamp
-        self._out("/clock", self.clock, hook)
+        """Publish /clock and the filled topics at the context's time: their CDR bytes
+        (:mod:`eco_sim.nodes.cdr`), or the message where a topic has no encoder (and /odom where
+        /tf is published from it). ``hook(topic, data)`` receives what was published."""
+        sig, step, sec, nanosec = ctx.signals, ctx.step, stamp.sec, stamp.nanosec
+        self.clock.clock = stamp        # the paused heartbeat repeats it
+        self._out("/clock", self._clock_encode(sig, step, sec, nanosec), hook)
         for name, filler in self.fillers.items():
-            msg = filler.fill(ctx, stamp)
+            encode = filler.encode
             if name == "/joint_states":
-                msg.position = self.joints.update(ctx.time_ns, msg.velocity)
-            self._out(name, msg, hook)
-            if name == "/odom" and self.tf is not None:
-                self.tf.publish(msg, hook)
+                positions = self.joints.update(ctx.time_ns, [sig[i] for i in self._velocity])
+                if encode is not None:
+                    self._out(name, encode(sig, step, sec, nanosec, positions), hook)
+                else:
+                    msg = filler.fill(ctx, stamp)
+                    msg.position = positions
+                    self._out(name, msg, hook)
+            elif encode is not None and not (name == "/odom" and self.tf is not None):
+                self._out(name, encode(sig, step, sec, nanosec), hook)
+            else:
+                msg = filler.fill(ctx, stamp)
+                self._out(name, msg, hook)
+                if name == "/odom" and self.tf is not None:
+                    self.tf.publish(msg, hook)
 
     def publish_diagnostics(self, ctx, stamp, counters: dict, mode: str, hook=None, verdict="",
                             extra: dict | None = None):
