@@ -62,6 +62,9 @@ from eco_sim.description import published_topics, subscribed_topics
 DEFAULT_EXCLUDED = ("/rosout", "/parameter_events")
 DRAIN_S = 2.0
 """On a stop, the longest the recorder goes on taking messages already queued for it [s]."""
+SPIN_PERIOD_S = 0.1
+"""While recording, the ROS executor is spun this often for the node's services [s] (the messages
+are taken directly)."""
 
 #: The Eco Sim topics: every topic the simulator publishes or subscribes to (from its description,
 #: :data:`eco_sim.description.VEHICLE`), the joystick and the sim's configuration. The recorder
@@ -274,9 +277,32 @@ def main(argv=None) -> int:
         last_received, idle_since = rec.received, time.monotonic()
         end_ns = None if args.duration is None else int(args.duration * 1e9)
         print(f"eco-record: recording to {args.output} (config sha256 {cfg_hash[:12]})", file=sys.stderr, flush=True)
+        # The messages are taken here, every one waiting, after a wait on the subscriptions
+        # alone (a wait set built once per set of topics); the ROS executor is spun for the
+        # node's services every SPIN_PERIOD_S. Spinning the executor for each message rebuilt
+        # its wait set each time (about 0.2 ms of CPU, 130 times a second behind a sim at 1x).
+        from eco_sim.executor.idle import ServiceWait
+        waiter, waiting_on, next_spin = None, None, 0.0
         while stop["signal"] is None and rclpy.ok():
-            executor.spin_once(timeout_sec=0.05)
+            live = [(t, sub) for t, sub in subs.items() if sub is not None]
+            if waiting_on != len(live):
+                if waiter is not None:
+                    waiter.close()
+                waiter, waiting_on = ServiceWait((), node.context, [sub for _, sub in live]), len(live)
+            waiter.wait(0.05)
+            taking = live
+            while taking:       # one message a topic per pass, as the executor takes them
+                more = []
+                for topic, sub in taking:
+                    got = sub.handle.take_message(sub.msg_type, True)
+                    if got is not None:
+                        on_message(topic, got[0], got[1])
+                        more.append((topic, sub))
+                taking = more
             now = time.monotonic()
+            if now >= next_spin:
+                executor.spin_once(timeout_sec=0.0)
+                next_spin = now + SPIN_PERIOD_S
             if now >= next_discovery:
                 discover()
                 check_publishers()
@@ -289,6 +315,8 @@ def main(argv=None) -> int:
             if end_ns is not None and rec.clock_ns >= end_ns:
                 stop["signal"] = "duration"
                 break
+        if waiter is not None:
+            waiter.close()
         sim_publishing = sim_still_there(node, executor, rec, subs, idle_since)
         # Stopped: first take what DDS has delivered but no callback has taken yet (a recorder
         # stopped right after the sim ended still has the sim's last messages queued).

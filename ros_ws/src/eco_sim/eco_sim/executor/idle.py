@@ -21,19 +21,25 @@ from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 
 
 class ServiceWait:
-    """A wait set of the services of ``nodes`` (rclpy nodes) in ``context``."""
+    """A wait set of the services of ``nodes`` (rclpy nodes) in ``context`` (and of the
+    ``subscriptions`` given: rclpy subscriptions, for a node that takes their messages itself)."""
 
-    def __init__(self, nodes, context):
+    def __init__(self, nodes, context, subscriptions=()):
         self._handles = [srv.handle for node in nodes for srv in node.services]
-        self._wait_set = _rclpy.WaitSet(0, 0, 0, 0, len(self._handles), 0, context.handle)
+        self._subs = [sub.handle for sub in subscriptions]
+        self._wait_set = _rclpy.WaitSet(len(self._subs), 0, 0, 0, len(self._handles), 0,
+                                        context.handle)
 
     def wait(self, timeout_s: float) -> bool:
-        """Sleep until a request has arrived for one of the services or ``timeout_s`` of wall
-        time has passed (0: only look); whether a request is waiting."""
+        """Sleep until a request has arrived for one of the services (or a message for one of
+        the subscriptions) or ``timeout_s`` of wall time has passed (0: only look); whether a
+        request is waiting."""
         ws = self._wait_set
         ws.clear_entities()
         for h in self._handles:
             ws.add_service(h)
+        for h in self._subs:
+            ws.add_subscription(h)
         ws.wait(max(0, int(timeout_s * 1e9)))
         return bool(ws.get_ready_entities("service"))
 
