@@ -222,6 +222,7 @@ class DeterministicExecutor:
         self._last_spin = time.monotonic()
         self._last_look = self._last_spin     # the last look for a waiting service request
         self._service_wait = None             # during run(): the services' wait set
+        self._answer_pending = False          # a step/run_until request to answer at a spin
         self._arrivals = []             # (step, accepted) of the demands offered this period
         self._controller_seen = {}      # participant -> (wall time, state topics it subscribes)
         self._beat = self._last_spin    # wall time of the last publication (paused repeats)
@@ -494,6 +495,7 @@ class DeterministicExecutor:
         self.budget = 0
         if fut is not None and not fut.done():
             fut.set_result(message)
+            self._answer_pending = True     # the request's task ends at the next spin
 
     def _fill(self, response, success=True, message=""):
         response.success = success
@@ -673,14 +675,16 @@ class DeterministicExecutor:
     def _serve(self, timeout_s: float) -> None:
         """Wait up to ``timeout_s`` of wall time (0: only look) for a service request, asleep
         (:class:`~eco_sim.executor.idle.ServiceWait`); spin the ROS executor once if one is
-        waiting, or if IDLE_SPIN_PERIOD_S has passed since the last spin. Outside a run: spin."""
+        waiting, a finished step request is to be answered, or IDLE_SPIN_PERIOD_S has passed
+        since the last spin. Outside a run: spin."""
         waiter = self._service_wait
         if waiter is None:
             self.spin(timeout_s)
             return
-        ready = waiter.wait(timeout_s)
+        ready = self._answer_pending or waiter.wait(timeout_s)
         self._last_look = now = time.monotonic()
         if ready or now - self._last_spin >= IDLE_SPIN_PERIOD_S:
+            self._answer_pending = False
             self.spin(0.0)
 
     def _pace(self) -> None:
@@ -902,7 +906,7 @@ class DeterministicExecutor:
             if end_step is not None and k >= end_step:
                 break
             if self.paused and self.budget == 0:
-                self.spin(0.05)
+                self._serve(0.05)
                 self._paused_heartbeat()
                 continue
             if s.lockstep and k % period == 0:
