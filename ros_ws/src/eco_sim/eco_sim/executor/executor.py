@@ -14,7 +14,7 @@ A run, as pseudocode (``k`` = ``ctx.step``)::
         for 1 s), every one of those subscriptions matched
     publish every topic at k = 0
     loop until the duration (if any) is reached:
-        while paused and no step budget: spin ROS callbacks (services); after 1 s of wall time
+        while paused and no step budget: serve requests (asleep until one); after 1 s of wall time
             without a publication repeat /clock and /diagnostics, then every 1 s (not digested)
         if lockstep and k is the first step of a control period:
             publish every topic (the state at t_k) unless done at k already
@@ -30,19 +30,25 @@ A run, as pseudocode (``k`` = ``ctx.step``)::
         advance the diagram by one step (or, with the scenario's driver, by as many steps as
             remain until the next publication, spin, pacing or period step: no input can change)
         k += 1:  publish every topic if k % publish_every == 0; /diagnostics every diag_every
-        real-time: at every pace_every-th step spin until the wall deadline of t_k / factor;
-            a deadline already past counts an overrun (and re-anchors), and callbacks are
-            still spun every spin_period_s, so services answer at any rate
-        as fast as possible: spin ROS callbacks when spin_period_s of wall time has passed
-            (callbacks never change a number within a step; only when they act is wall-timed)
+        real-time: at every pace_every-th step sleep until the wall deadline of t_k / factor,
+            on a wait set of the services alone (idle.ServiceWait), spinning the ROS executor
+            when a request arrives; a deadline already past counts an overrun (and
+            re-anchors), and requests are still looked for every spin_period_s, so services
+            answer at any rate
+        as fast as possible: look for a service request when spin_period_s of wall time has
+            passed, spin the ROS executor if one waits (callbacks never change a number within
+            a step; only when they act is wall-timed); the executor is also spun once every
+            IDLE_SPIN_PERIOD_S whatever happens (QoS events, the graph check)
     publish every topic at the last step; wait (bounded) until every reliable subscriber has
         acknowledged everything, so a recorder stopped after the sim has the whole run (Fast DDS
         acknowledges on its heartbeat: 100 ms with env.sh's profile, 3 s by default)
 
 Costs that decide the schedule (measured here, see benchmarks/bench_ros.py): one executor spin
-(rclpy wait set over the 7 nodes' services) ≈ 200–500 µs and one publish ≈ 8 µs, against
-≈ 20–30 µs per core step, so callbacks are spun every ``spin_period_s`` of wall time (default
-10 ms) when running as fast as possible, topics published every
+(rclpy gathers a new wait set over the 9 nodes' ~70 services and QoS-event handlers) ≈ 400–900
+µs, a look at the services' own wait set ≈ 50 µs of CPU, one topic's publication as CDR bytes
+(:mod:`eco_sim.nodes.cdr`) ≈ 2–3 µs (a message object: 5–10 µs), against ≈ 12–30 µs per core
+step; so requests are looked for every ``spin_period_s`` of wall time (default 10 ms) when
+running as fast as possible and the executor spun only when one waits, topics published every
 ``publish_period_s`` (default 0.02 s: 50 Hz), and the pedal subscription is polled each step by a
 direct take (≈ 2 µs), which keeps the latching rule exact without spinning.
 """
@@ -223,6 +229,7 @@ class DeterministicExecutor:
         self._last_look = self._last_spin     # the last look for a waiting service request
         self._service_wait = None             # during run(): the services' wait set
         self._answer_pending = False          # a step/run_until request to answer at a spin
+        self._control_wait = None             # lockstep run(): services and the demands
         self._arrivals = []             # (step, accepted) of the demands offered this period
         self._controller_seen = {}      # participant -> (wall time, state topics it subscribes)
         self._beat = self._last_spin    # wall time of the last publication (paused repeats)
@@ -672,12 +679,12 @@ class DeterministicExecutor:
         if time.monotonic() - self._last_look >= self.settings.spin_period_s:
             self._serve(0.0)
 
-    def _serve(self, timeout_s: float) -> None:
+    def _serve(self, timeout_s: float, waiter=None) -> None:
         """Wait up to ``timeout_s`` of wall time (0: only look) for a service request, asleep
         (:class:`~eco_sim.executor.idle.ServiceWait`); spin the ROS executor once if one is
         waiting, a finished step request is to be answered, or IDLE_SPIN_PERIOD_S has passed
         since the last spin. Outside a run: spin."""
-        waiter = self._service_wait
+        waiter = waiter or self._service_wait
         if waiter is None:
             self.spin(timeout_s)
             return
@@ -724,7 +731,9 @@ class DeterministicExecutor:
             if left <= 0.0:
                 self._miss(k)
                 return
-            self.spin(min(left, 0.01))
+            # asleep until a demand or a request arrives (a spin would not wake on a demand:
+            # the subscription is polled, not in the ROS executor's wait set)
+            self._serve(min(left, 0.01), self._control_wait)
             if self.generation != generation:
                 return      # reset meanwhile: the loop starts again at step 0
         self._arrivals = []
@@ -900,6 +909,8 @@ class DeterministicExecutor:
         period = s.lockstep_period_steps
         advance = self.sim.advance
         self._service_wait = ServiceWait(self.ros.get_nodes(), self.node.context)
+        if s.lockstep and self.external:    # the lockstep wait wakes on a demand too
+            self._control_wait = ServiceWait(self.ros.get_nodes(), self.node.context, [self._sub])
         while rclpy.ok(context=self.node.context) and not self.stop_requested:
             ctx = self.ctx
             k = ctx.step
@@ -950,8 +961,10 @@ class DeterministicExecutor:
                     self._pace()
             elif time.monotonic() - self._last_look >= spin_wall_s:
                 self._serve(0.0)
-        self._service_wait.close()
-        self._service_wait = None
+        for waiter in (self._service_wait, self._control_wait):
+            if waiter is not None:
+                waiter.close()
+        self._service_wait = self._control_wait = None
         self.finished = True
         self.publish_all()
         if self.ctx.step % diag_every:
