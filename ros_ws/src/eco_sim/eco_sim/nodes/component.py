@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
+import struct
 import time
 from typing import Any, Callable, Iterable, Mapping
 
@@ -136,14 +137,22 @@ class MessageFiller:
         for probe, step, sec, nanosec in (([(i % 23) + 0.375 for i in range(n)], 98765, 12, 345678901),
                                           ([(i * 7 % 5) * 0.25 for i in range(n)], 3, 0, 2500000)):
             extra = [0.125 * (m + 1) for m in range(j)]
-            msg = self.fill(_Probe(probe, step), Time(sec=sec, nanosec=nanosec))
+            try:
+                msg = self.fill(_Probe(probe, step), Time(sec=sec, nanosec=nanosec))
+            except (AssertionError, TypeError, ValueError) as e:    # a probe the type refuses
+                self.msg = self._template()
+                return None, f"the encoder's check failed: {e}"
             k = 0
             for key, m in self.computed.items():
                 self._set(key.split("."), extra[k:k + m])
                 k += m
-            data = encode(probe, step, sec, nanosec, extra)
-            if not cdr.same_bytes(data, serialize_message(msg), encode.padding) or \
-                    deserialize_message(data, self.msg_type) != msg:
+            try:
+                data = encode(probe, step, sec, nanosec, extra)
+                same = cdr.same_bytes(data, serialize_message(msg), encode.padding) and \
+                    deserialize_message(data, self.msg_type) == msg
+            except (struct.error, TypeError, ValueError) as e:   # a probe the type refuses
+                return None, f"the encoder's check failed: {e}"
+            if not same:
                 return None, "the encoded bytes differ from the middleware's"
         self.msg = self._template()
         return encode, ""
@@ -325,6 +334,9 @@ class Component(Node):
         """Resolve every published field to a signal index (``signal_index('block.port')``)."""
         for o in self.outputs:
             o.bind(signal_index)
+            if o.encode is None:
+                self.get_logger().info(f"{o.name}: published as a message object, not as encoded "
+                                       f"bytes ({o.encode_problem}); the same bits, slower")
 
     def publish(self, ctx, stamp, hook=None) -> None:
         """Publish every topic from ``ctx.signals`` at the context's time and step: its CDR bytes

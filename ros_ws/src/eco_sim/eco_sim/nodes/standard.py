@@ -89,6 +89,7 @@ class StandardOutputs:
         self.clock = Clock()
         self.diag = DiagnosticArray()
         self.joints = JointPositions()
+        self.log = node.get_logger()
         from eco_sim.nodes import cdr
         self._clock_encode = cdr.compile_encoder(
             Clock, {"clock.sec": ("sec",), "clock.nanosec": ("nanosec",)}, Clock())
@@ -97,6 +98,9 @@ class StandardOutputs:
     def bind(self, diagram, vehicle=None):
         for f in self.fillers.values():
             f.bind(diagram.signal_index)
+            if f.encode is None:
+                self.log.info(f"{f.name}: published as a message object, not as encoded bytes "
+                              f"({f.encode_problem}); the same bits, slower")
         joints = self.fillers.get("/joint_states")
         if joints is not None:   # the signals of the joint velocities, for the positions
             self._velocity = next((idx for path, idx, *_ in joints._fill if path == ["velocity"]), ())
