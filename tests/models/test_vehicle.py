@@ -96,28 +96,47 @@ def test_brake_to_rest_then_no_chatter(seed_map, step_ms):
     assert ctx.mode_of("drivetrain").wheel_held and ctx.mode_of("body") == 0
 
 
-@pytest.mark.parametrize("step_ms", [1, 2.5, 1000 / 60])
-def test_car_settles_back_once_after_braking_to_rest(seed_map, step_ms):
-    """At the stop the brake holds the wheel and the tyre is still deflected by the braking
-    force F_b (u₀ = F_b/K, K = F_z B C D/σ = 466 kN/m). Released into the car through the
-    standstill damper c_rest = 40 kN s/m (ζ = c_rest/(2√(K m)) = 0.76), the car moves back once,
-    at a peak speed of u₀ ω₀ exp(−ζ φ/√(1−ζ²)), φ = atan(√(1−ζ²)/ζ) (0.43 F_b/√(K m), 0.047 m/s
-    here; before: 0.094 m/s, swinging), and stops for good at its first zero crossing, within
-    u₀ (+ the 2 % overshoot) of the stop. Tolerance 10 % on the peak (the rolling resistance and
-    the 4 ms damper lag are left out of the formula)."""
-    ctx, rows = drive(seed_map, _brake_to_rest, 15.0, step_ms)
+def _accepted_steps():
+    return [1, 2.5, 4, 5, 10, 1000 / 60, "largest"]
+
+
+DOWN_5 = Road([0.0, 1000.0], [0.0, 0.0], [0.0, -50.0])      # 5 % downhill
+UP_5 = Road([0.0, 1000.0], [0.0, 0.0], [0.0, 50.0])         # 5 % uphill
+
+
+@pytest.mark.parametrize("step_ms", _accepted_steps())
+@pytest.mark.parametrize("road, grade", [(FLAT, 0.0), (DOWN_5, -0.05), (UP_5, 0.05)],
+                         ids=["flat", "downhill", "uphill"])
+def test_car_stays_where_it_braked_to_rest(seed_map, step_ms, road, grade):
+    """Pull away, brake (β = 0.6) to rest, hold the brake for 60 s: the car stays where it
+    stopped. At the stop the tyre is still deflected by the braking force F_b ≈ 2.7 kN (u₀ = F_b/K,
+    K = F_z B C D/σ = 466 kN/m); released into the body, that deflection rolled the car back once,
+    at 0.43 F_b/√(K m) = 0.047 m/s, by u₀ ≈ 6 mm. Now the deflection settles to the static load
+    while the brake holds the wheel and the body is at rest (TransientSlipTyreBlock.static_hold):
+    peak reverse speed after the stop below 5 mm/s (it is 0), drift over 60 s below 1 mm, at
+    every step the loader accepts, on the flat and on ±5 % grades, where the tyre then carries
+    m g sin θ (the rolling stiction carries the rest: within m g C_RR)."""
+    if step_ms == "largest":
+        step_ms = _largest_accepted_step_ms()
+
+    def schedule(t):
+        if t < 6.0:
+            return (0.6, 0.0, 1.0, 0.0, 0.0)
+        return (0.0, 0.6, 1.0 if t < 7.0 else 0.0, 0.0, 0.0)
+
+    ctx, rows = drive(seed_map, schedule, 75.0, step_ms, road=road)
+    assert max(r[1] for r in rows) > 5.0
     i_stop = next(i for i, r in enumerate(rows) if r[0] > 7.0 and r[1] <= 0.0)
-    f_b = -rows[i_stop - 1][5]                             # braking force just before the stop
-    m, k = 1500.0, 7357.5 * 19.0 / 0.3
-    zeta = 40000.0 / (2.0 * math.sqrt(k * m))
-    w = math.sqrt(1.0 - zeta * zeta)
-    peak = f_b / math.sqrt(k * m) * math.exp(-zeta / w * math.atan(w / zeta))
     after = rows[i_stop:]
-    assert 2500.0 < f_b < 3000.0
-    assert min(r[1] for r in after) == pytest.approx(-peak, rel=0.1)
-    assert max(r[1] for r in after) == 0.0                 # never forward again: no rocking
-    x_stop = rows[i_stop - 1][2]
-    assert 0.9 * f_b / k < x_stop - rows[-1][2] < 1.05 * f_b / k
+    assert rows[-1][0] - rows[i_stop][0] > 60.0
+    assert min(r[1] for r in after) > -0.005                 # no roll back
+    assert max(r[1] for r in after) <= 0.0                   # nor forward
+    x_stop = rows[i_stop][2]
+    assert max(abs(r[2] - x_stop) for r in after) < 1e-3     # drift over the 60 s held
+    m, g = 1500.0, 9.81
+    f_grav = m * g * math.sin(math.atan(grade))
+    assert abs(rows[-1][5] - f_grav) <= m * g * 0.015 + 1e-6
+    assert ctx.mode_of("drivetrain").wheel_held and ctx.mode_of("body") == 0
 
 
 def _rest_in_gear(t):

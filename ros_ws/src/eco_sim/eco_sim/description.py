@@ -126,7 +126,7 @@ def _tyre(s: Setup):
     cls = {"transient": TransientSlipTyreBlock, "steady": SteadySlipTyreBlock}.get(s.tyre_model)
     if cls is None:
         raise ValueError(f"tyre model must be 'transient' or 'steady', got {s.tyre_model!r}")
-    return cls("tyre", s.vehicle.tyre, s.vehicle.tyre_normal_force_n)
+    return cls("tyre", s.vehicle.tyre, s.vehicle.tyre_normal_force_n, body=s.vehicle.body)
 
 
 def _driver_blocks(s: Setup):
@@ -250,6 +250,7 @@ WHEEL = Subsystem(
     blocks=lambda s: [_tyre(s), BrakeBlock("brake", s.vehicle.brake.peak_torque_nm)],
     connections={"tyre.wheel_speed_rad_s": "drivetrain.wheel_speed_rad_s",
                  "tyre.vehicle_speed_m_s": "body.speed_m_s",
+                 "tyre.gradient_rad": "road.gradient_rad",
                  "brake.brake_pedal": "driver.brake_pedal"},
     topics=(Topic("/wheel/state", "eco_msgs/msg/WheelState", {
         "wheel_speed_rad_s": "drivetrain.wheel_speed_rad_s",

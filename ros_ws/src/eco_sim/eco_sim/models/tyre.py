@@ -60,15 +60,24 @@ the tyre needs no sub-steps of its own. The state is the block's discrete state 
 
 Defaults (σ = 0.3 m, c_low = 1 kN s/m, v_low = 6 m/s, c_rest = 40 kN s/m, τ_d = 4 ms): the
 wheel-on-tyre mode with the clutch open is damped at ζ ≈ 0.1 at rest (more from the relaxation
-term as the car moves). Why a second damper while the wheel is held: at a braked stop the tyre is
-still deflected by the braking force F_b (u₀ = F_b/K, 6 mm after a 0.6 brake), and the spring
-gives that back to the car, which swung back and forth at up to F_b/√(K m) ≈ 0.1 m/s. c_rest damps
-the car on the tyre spring at ζ = c_rest/(2√(K m)) ≈ 0.76: it moves back once, at
-0.43 F_b/√(K m) (0.047 m/s after the 0.6 brake), and stops for good at its first zero crossing
-(beyond critical damping it would never cross zero, and would creep at the edge of the
-rolling-resistance stiction band instead).
-Only the car feels it (the held wheel side does not move): on a turning wheel, c_rest would break
-the first bound above at any step over 2.4 ms. Checked in tests/models/test_vehicle.py.
+term as the car moves). c_rest damps the car on the tyre spring while the brake holds the wheel
+(ζ = c_rest/(2√(K m)) ≈ 0.76: a held car pushed off its balance settles without swinging). Only
+the car feels it (the held wheel side does not move): on a turning wheel, c_rest would break the
+first bound above at any step over 2.4 ms.
+
+The static hold of a braked car at rest. At a braked stop the tyre is still deflected by the
+braking force F_b (u₀ = F_b/K, 6 mm after a 0.6 brake). Given back through the spring, it rolled
+the car back once (at 0.43 F_b/√(K m), 0.047 m/s, with c_rest; swinging at up to F_b/√(K m) ≈
+0.1 m/s without). But with the wheel held (ω_w = 0) and the body at rest (ẋ = 0) nothing moves on
+either side of the tyre: the force it then carries is the static reaction that holds the car,
+not the braking force of the instant before. So while both are at rest, a tyre force outside the
+body's stiction band (|F_w − m g sin θ| > m g C_RR) settles at once to the static load: k with
+F_z MF(k) = m g sin θ (:func:`inverse_magic_formula`) and F_d = 0
+(:meth:`TransientSlipTyreBlock.static_hold`; the input ``gradient_rad`` gives θ). The car stays
+where it stopped, on the flat and on a hill, and the stored energy u₀ F_b/2 (8 J after the 0.6
+brake) is dissipated in the tyre. Once the brake lets the wheel go, the deflection is a spring
+again, carrying m g sin θ. Checked in tests/models/test_vehicle.py (no roll back, no drift over
+60 s, at every step the loader accepts).
 
 The steady (eq 9) block is for runs at speed: with a feedthrough it is stable while
 |ẋ| > h·F_z B C D·(r²/I + 1/m)/2 (1.4 m/s at 1 ms with the clutch open), never near standstill;
@@ -89,6 +98,26 @@ def magic_formula(slip_ratio: float, normal_force_n: float, b: float, c: float, 
     """Eq 8: F_w = F_z D sin(C atan(B k − E (B k − atan(B k)))), N."""
     bk = b * slip_ratio
     return normal_force_n * d * sin(c * atan(bk - e * (bk - atan(bk))))
+
+
+def inverse_magic_formula(force_n: float, normal_force_n: float, b: float, c: float, d: float,
+                          e: float) -> float:
+    """The slip k on the rising branch of eq 8 whose force is ``force_n`` (|F| < F_z D):
+    with φ = asin(F/(F_z D))/C, z = B k solves (1 − E) z + E atan z = tan φ, a strictly
+    increasing function of z for E ≤ 1, odd and concave for z > 0 (E > 0), so Newton's method
+    from z = 0 climbs to the root monotonically (convex, E < 0: from the far side, also monotone
+    after one step). Raises ValueError for |F| ≥ F_z D (no slip carries it)."""
+    y = force_n / (normal_force_n * d)
+    if not -1.0 < y < 1.0:
+        raise ValueError(f"no slip carries {force_n} N: the tyre's limit is {normal_force_n * d} N")
+    w = math.tan(math.asin(abs(y)) / c)
+    z = 0.0 if e >= 0.0 else w
+    for _ in range(100):
+        step = ((1.0 - e) * z + e * atan(z) - w) / ((1.0 - e) + e / (1.0 + z * z))
+        z -= step
+        if abs(step) <= 1e-15 * z:
+            break
+    return math.copysign(z / b, y)
 
 
 def magic_formula_slope(normal_force_n: float, b: float, c: float, d: float) -> float:
@@ -125,11 +154,15 @@ class SteadySlipTyreBlock(FunctionBlock):
     input_ports = ("wheel_speed_rad_s", "vehicle_speed_m_s")
     output_ports = ("tyre_force_n", "tyre_torque_nm", "slip_ratio")
 
-    def __init__(self, name: str, tyre, normal_force_n: float):
-        """``tyre``: :class:`~eco_sim.models.parameters.TyreParams`; ``normal_force_n``: F_z."""
+    def __init__(self, name: str, tyre, normal_force_n: float, body=None):
+        """``tyre``: :class:`~eco_sim.models.parameters.TyreParams`; ``normal_force_n``: F_z;
+        ``body``: given in the vehicle diagram, which wires the transient tyre's ``gradient_rad``
+        input to either model (this one does not use it)."""
         super().__init__(name)
         self.tyre = tyre
         self.normal_force_n = float(normal_force_n)
+        if body is not None:
+            self.input_ports = SteadySlipTyreBlock.input_ports + ("gradient_rad",)
 
     def output(self, u):
         p = self.tyre
@@ -219,6 +252,7 @@ class TransientSlipTyreBlock(DynamicBlock):
     ===================  =====  =====================================================
     in  wheel_speed_rad_s rad/s ω_w
     in  vehicle_speed_m_s m/s   ẋ
+    in  gradient_rad      rad   θ (with ``body`` only: the static hold at rest)
     out tyre_force_n      N     F_w = clamp(F_z MF(k) + F_d, ±F_z D)
     out tyre_torque_nm    N m   r F_w, the load on the drivetrain
     out slip_ratio        -     k, the transient slip
@@ -236,7 +270,11 @@ class TransientSlipTyreBlock(DynamicBlock):
     state_names = ()
     direct_feedthrough = True
 
-    def __init__(self, name: str, tyre, normal_force_n: float, initial_slip_ratio: float = 0.0):
+    def __init__(self, name: str, tyre, normal_force_n: float, initial_slip_ratio: float = 0.0,
+                 body=None):
+        """``tyre``: :class:`~eco_sim.models.parameters.TyreParams`; ``normal_force_n``: F_z;
+        ``body``: :class:`~eco_sim.models.parameters.VehicleBodyParams` for the static hold of a
+        braked car at rest (:meth:`static_hold`; adds the input ``gradient_rad``), or None."""
         super().__init__(name)
         self.tyre = tyre
         self.normal_force_n = float(normal_force_n)
@@ -248,12 +286,35 @@ class TransientSlipTyreBlock(DynamicBlock):
         self._c_low = tyre.low_speed_damping_n_s_m
         self._v_low = tyre.low_speed_damping_fade_m_s
         self._c_rest = tyre.standstill_damping_n_s_m
+        self.body = body
+        if body is not None:
+            self.input_ports = TransientSlipTyreBlock.input_ports + ("gradient_rad",)
+            self._mg = body.mass_kg * body.gravity_m_s2
+            self._rolling_n = self._mg * body.rolling_resistance_coefficient
 
     def initial_state(self):
         return ()
 
     def initial_mode(self):
         return TyreState(self.initial_slip_ratio, 0.0, None)
+
+    def static_hold(self, slip_ratio: float, damping_force_n: float, gradient_rad: float):
+        """(k, F_d) of a braked car at rest: wheel held (ω_w = 0) and body at rest (ẋ = 0).
+
+        If F_w = F_z MF(k) + F_d is within the body's stiction band, |F_w − m g sin θ| ≤ m g C_RR,
+        nothing changes. Otherwise (at a braked stop, where the deflection still carries the
+        braking force) the deflection settles to the static load: k with F_z MF(k) = m g sin θ,
+        F_d = 0, so the body is held where it stopped instead of being driven back by the stored
+        deflection (module docstring). A load beyond the friction limit is not held."""
+        p = self.tyre
+        fz = self.normal_force_n
+        f = magic_formula(slip_ratio, fz, p.magic_formula_b, p.magic_formula_c,
+                          p.magic_formula_d, p.magic_formula_e) + damping_force_n
+        grav = self._mg * sin(gradient_rad)
+        if abs(f - grav) <= self._rolling_n or abs(grav) >= self.force_limit_n:
+            return slip_ratio, damping_force_n
+        return inverse_magic_formula(grav, fz, p.magic_formula_b, p.magic_formula_c,
+                                     p.magic_formula_d, p.magic_formula_e), 0.0
 
     def derivatives(self, t_s, x, u, mode):
         return ()
@@ -269,11 +330,14 @@ class TransientSlipTyreBlock(DynamicBlock):
         if mode.time_s is None:
             return mode.slip_ratio, mode.damping_force_n
         dt = t_s - mode.time_s
-        omega, v = u
+        omega = u[0]
+        v = u[1]
         slip_speed = self._r * omega - v
         k = relaxed_slip_ratio(mode.slip_ratio, slip_speed, v, self._sigma, dt)
         c = self.damping_n_s_m(omega, v)
         f_d = filtered_damping_force_n(mode.damping_force_n, c * slip_speed, self._tau, dt)
+        if omega == 0.0 and v == 0.0 and self.body is not None:    # braked car at rest
+            return self.static_hold(k, f_d, u[2])
         return k, f_d
 
     def update_mode(self, t_s, x, u, mode):

@@ -9,8 +9,12 @@ or 0 for "at rest":
 
 * moving (d = ±1): F_RR = d·m g C_RR, a smooth right-hand side for RK4. A witness watches d·ẋ;
   when it falls through zero the crossing is located within the step and the handler puts ẋ = 0
-  and decides: at rest if |F_w − F_grav| ≤ m g C_RR (static friction holds), otherwise moving in
-  the direction of F_w − F_grav (the car reverses without stopping, e.g. rolling back on a hill).
+  and the car at rest. Whether it moves off again, either way (rolling back on a hill), is decided
+  at the next step start like at any other time at rest, with the forces of that instant: the
+  tyre force held over the step of the stop is the one of its start, which at a braked stop is
+  the braking force, not the force that holds the stopped car (the tyre's static hold,
+  :meth:`eco_sim.models.tyre.TransientSlipTyreBlock.static_hold`). So a reversal starts up to
+  one step late (an O(h) offset, like the scheme's).
 * at rest (d = 0): ẍ = ẋ = 0 while |F_w − F_grav| ≤ m g C_RR; checked at each step start
   (:meth:`update_mode`), which starts motion in the direction of the net force once it exceeds the
   static limit. So a car stops at zero without reversing, and stays at rest under a balanced load.
@@ -129,4 +133,4 @@ class VehicleDynamicsBlock(DynamicBlock):
         return mode * x[1]
 
     def _on_stop(self, t_s, x, u, mode):
-        return self._start_mode(u), (x[0], 0.0)
+        return AT_REST, (x[0], 0.0)
