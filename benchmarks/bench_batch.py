@@ -2,10 +2,10 @@
 UDDS sweep's time extrapolated from a measured sample, as ratios against the targets.
 
 The sample: ``--variants`` variants of the Table 3 car (gear-set scales around 1) following the
-first ``--seconds`` of UDDS with the cycle follower, at the default 2.5 ms step, on the reference
+first ``--seconds`` of UDDS with the cycle follower, at the default 5 ms step, on the reference
 Python path. Measured twice: one after the other in this process (one core: vehicle-steps/s/core)
 and on a Dask LocalCluster of ``--workers`` processes (the sweep's own set-up, cluster start-up
-excluded, task overhead included). A full UDDS variant is 1369 s / 2.5 ms = 547 600 vehicle-steps;
+excluded, task overhead included). A full UDDS variant is 1369 s / 5 ms = 273 800 vehicle-steps;
 the 1000-variant sweep's time is 1000 x that divided by the cluster's measured vehicle-steps/s
 (a sim step's cost does not depend on where in the cycle it is, to first order; the follower's
 command every 0.1 s is in the sample). Targets: 3 M vehicle-steps/s per core, 1000-variant UDDS

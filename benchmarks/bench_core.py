@@ -4,8 +4,8 @@ Prints steps per second, the real-time factor (simulated seconds per wall-clock 
 memory, and the ratio to the 200x real-time target, at the scenario's step: the default step, the
 largest step the convergence study (config/scenarios/validation/convergence.yaml) finds within its
 bounds. For comparison: the same with the blocks' methods called rather than inlined
-(``Simulator(inline=False)``, eco_sim.framework.inlining), and at 2 ms (the next smaller step of the
-study) and 1 ms, so the trade-offs are in one place. A benchmark, not a test: it asserts nothing and its numbers depend on the
+(``Simulator(inline=False)``, eco_sim.framework.inlining), and at 2.5 ms (the next smaller step of
+the study, the default before the semi-implicit tyre) and 1 ms, so the trade-offs are in one place. A benchmark, not a test: it asserts nothing and its numbers depend on the
 machine (on a shared VM, by +-20 % from run to run: take the best of a few, ``--repeat``; the
 factor on the process's CPU time is printed beside the wall-clock one, for a loaded machine).
 
@@ -121,7 +121,7 @@ def main(argv=None) -> list[str]:
                   inline=False)]
     if args.step is None:  # for comparison: smaller steps of the convergence study
         cases += [Case(f"core mixed_600s {h * 1e3:g} ms step", at_step(scenario, h))
-                  for h in (0.002, 0.001)]
+                  for h in (0.0025, 0.001)]
     lines = [_line(c.label, r) for c, r in zip(cases, bench(cases, args.repeat))]
     for line in lines:
         print(line, flush=True)

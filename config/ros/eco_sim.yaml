@@ -8,7 +8,7 @@
 eco_sim:
   ros__parameters:
     # fixed step h when no scenario gives one (the default step of the convergence study) [s], in [1e-06, 1]
-    step_s: 0.0025
+    step_s: 0.005
     # RK4 sub-steps per step [-], in [1, 1000]
     substeps: 1
     # sim time to run; 0 = until stopped [s], >= 0

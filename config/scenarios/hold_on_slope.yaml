@@ -14,8 +14,8 @@ initial:
   engine_speed_rad_s: 78.54   # omega_e(0): idle, 31.416 N m / b_e (750 rev/min)
 
 duration_s: 25.0              # simulated time [s]
-step_s: 0.0025                # step h [s]: 2.5 ms, the default (config/scenarios/validation/convergence.yaml)
-output_decimation: 4          # write every 4th step (100 Hz)
+step_s: 0.005                 # step h [s]: 5 ms, the default (config/scenarios/validation/convergence.yaml)
+output_decimation: 2          # write every 2nd step (100 Hz)
 
 inputs:
   throttle: 0.0               # alpha_in: constant 0

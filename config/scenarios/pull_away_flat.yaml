@@ -16,9 +16,9 @@ initial:
   clutch_locked: false        # clutch open; the vehicle controller lets it in (launch ramp, §5.6)
 
 duration_s: 60.0              # simulated time [s]
-step_s: 0.0025                # step h [s]: 2.5 ms, the default (config/scenarios/validation/convergence.yaml)
+step_s: 0.005                 # step h [s]: 5 ms, the default (config/scenarios/validation/convergence.yaml)
 substeps: 1                   # RK4 sub-steps per step
-output_decimation: 4          # write every 4th step (100 Hz)
+output_decimation: 2          # write every 2nd step (100 Hz)
 
 inputs:
   throttle:                   # alpha_in [-]: demand to the vehicle controller

@@ -18,9 +18,9 @@ initial:
   engine_speed_rad_s: null    # omega_e(0): G * xdot(0) / r with the clutch locked
 
 duration_s: 100.0             # simulated time [s]
-step_s: 0.0025                # step h [s]: 2.5 ms, the default (config/scenarios/validation/convergence.yaml)
+step_s: 0.005                 # step h [s]: 5 ms, the default (config/scenarios/validation/convergence.yaml)
 substeps: 1                   # RK4 sub-steps per step
-output_decimation: 4          # headless runs write every 4th step (100 Hz)
+output_decimation: 2          # headless runs write every 2nd step (100 Hz)
 
 inputs:                       # none scheduled: the external driver drives
   throttle: 0.0               # alpha_in [-]: zero unless the external driver sets it

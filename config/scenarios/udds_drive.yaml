@@ -18,9 +18,9 @@ initial:
   clutch_locked: false        # clutch open; the vehicle controller lets it in (launch ramp, §5.6)
 
 duration_s: 1369.0            # simulated time [s]: the UDDS trace's length (last sample at 1369 s)
-step_s: 0.0025                # step h [s]: 2.5 ms, the default (config/scenarios/validation/convergence.yaml)
+step_s: 0.005                 # step h [s]: 5 ms, the default (config/scenarios/validation/convergence.yaml)
 substeps: 1                   # RK4 sub-steps per step
-output_decimation: 4          # headless runs write every 4th step (100 Hz)
+output_decimation: 2          # headless runs write every 2nd step (100 Hz)
 
 inputs:                       # none scheduled: the external driver drives
   throttle: 0.0               # alpha_in [-]: zero unless the external driver sets it

@@ -6,7 +6,7 @@
 name: Gear-set scale and up-shift speed on UDDS and HWFET
 description: >
   5 gear-set scales x 3 up-shift speeds x 2 cycles = 30 variants of the Table 3 car on the flat
-  road, at the default 2.5 ms step, each followed by the cycle follower (config/drivers).
+  road, at the default 5 ms step, each followed by the cycle follower (config/drivers).
 
 scenario: ../scenarios/udds_drive.yaml   # vehicle, road, initial state, step (its duration: the cycle's)
 cycles: [../cycles/udds.csv, ../cycles/hwfet.csv]

@@ -47,7 +47,7 @@ def line_of(path: Path, needle: str) -> int:
 def test_the_shipped_params_file_passes_and_values_have_their_declared_type():
     checked = params_file.check(PARAMS)
     assert checked["vehicle"]["body.mass_kg"] == 1500.0
-    assert checked["eco_sim"]["step_s"] == 0.0025 and checked["eco_sim"]["substeps"] == 1
+    assert checked["eco_sim"]["step_s"] == 0.005 and checked["eco_sim"]["substeps"] == 1
     assert checked["drivetrain"]["gearbox.gear_ratios"] == [12.0, 8.0, 5.33, 3.555, 2.37]
 
 
@@ -148,7 +148,7 @@ def test_the_sim_exits_2_with_one_line_and_no_traceback(tmp_path, old, new, appe
 
 
 def test_the_sim_runs_with_integers_for_doubles(tmp_path):
-    """``duration_s: 1`` in the file (an integer for a double) is applied: 400 steps of 2.5 ms;
+    """``duration_s: 1`` in the file (an integer for a double) is applied: 200 steps of 5 ms;
     ``-p body.mass_kg:=1200`` and a mixed list ``[12, 8.5]`` (which rcl itself refuses with an
     RCLError traceback) are taken too."""
     f = params_copy(tmp_path, "duration_s: 0.0", "duration_s: 1")
@@ -157,7 +157,7 @@ def test_the_sim_runs_with_integers_for_doubles(tmp_path):
              "-p", "gearbox.gear_ratios:=[12, 8.5]")
     assert r.returncode == 0, r.stderr
     assert "Traceback" not in r.stderr
-    assert json.loads(summary.read_text())["step"] == 400
+    assert json.loads(summary.read_text())["step"] == 200
 
 
 def test_an_unknown_ros_argument_exits_2_without_traceback():

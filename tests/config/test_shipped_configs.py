@@ -209,7 +209,7 @@ def test_drive_cycles_are_copied_with_their_hashes():
 
 def test_scenarios_resolve_to_whole_steps():
     s = load_scenario(CONFIG / "scenarios" / "pull_away_flat.yaml")
-    assert (s.step_ns, s.duration_ns, s.step_count) == (2_500_000, 60_000_000_000, 24_000)
+    assert (s.step_ns, s.duration_ns, s.step_count) == (5_000_000, 60_000_000_000, 12_000)
     assert s.inputs.shift is not None and s.inputs.gear is None
     hold = load_scenario(CONFIG / "scenarios" / "hold_on_slope.yaml")
     assert hold.input_at(0) == (0.0, 1.0, None, 0)

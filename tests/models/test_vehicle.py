@@ -188,7 +188,7 @@ def _shipped_scenarios():
 @pytest.mark.parametrize("path", _shipped_scenarios(), ids=lambda p: p.stem)
 def test_every_scenario_runs_at_a_game_frame(path):
     """Every shipped scenario (its first 60 s) runs at a 1/60 s step (16.667 ms; it crashed at
-    6.5 s before) and agrees with its run at the default 2.5 ms: speed within 0.3 m/s every 0.5 s
+    6.5 s before) and agrees with its run at the default 5 ms: speed within 0.3 m/s every 0.5 s
     (the coupled scheme is first order: the step-convergence study's speed errors at 10 ms are
     0.06–0.35 m/s; the nearest 1/60 s sample is up to 8 ms off, 0.02 m/s at 3 m/s²), distance
     within 1 % (or 5 cm), fuel within 2 %."""
@@ -197,10 +197,10 @@ def test_every_scenario_runs_at_a_game_frame(path):
                                   "output_decimation=1"])
         return run_scenario(sc)
 
-    frame, fine = run_at(0.016667, 3600), run_at(0.0025, 24000)
+    frame, fine = run_at(0.016667, 3600), run_at(0.005, 12000)
     v_frame, v_fine = frame.column("body.speed_m_s"), fine.column("body.speed_m_s")
     times = [0.5 * i for i in range(120)]
-    assert max(abs(v_frame[round(t / 0.016667)] - v_fine[round(t / 0.0025)]) for t in times) < 0.3
+    assert max(abs(v_frame[round(t / 0.016667)] - v_fine[round(t / 0.005)]) for t in times) < 0.3
     assert frame.final("body.position_m") == pytest.approx(fine.final("body.position_m"),
                                                           rel=0.01, abs=0.05)
     assert frame.final("fuel.fuel_used_kg") == pytest.approx(fine.final("fuel.fuel_used_kg"),

@@ -1,9 +1,9 @@
 """Step-size convergence (convergence.yaml): errors against a 0.1 ms reference.
 
 Asserts that the error falls with a 4x smaller step in every case and quantity, that the default
-step (2.5 ms) meets the stated bounds (docstring of eco_sim.validation.convergence.step_convergence)
-with the next compared step (5 ms) within them too (since the semi-implicit tyre; the default is
-kept at 2.5 ms for now), that the shipped drives and the ROS sim use it,
+step (5 ms) meets the stated bounds (docstring of eco_sim.validation.convergence.step_convergence)
+and is the largest compared step that does (the rule the study states; 10 ms is not: engine
+speed 20 rad/s off in the mixed drive), that the shipped drives and the ROS sim use it,
 and that the pull-away converges at first order (the zero-order hold between blocks makes the
 coupled scheme O(h); observed order between 0.8 and 1.5).
 """
@@ -20,9 +20,9 @@ def test_errors_fall_with_step_and_meet_bounds_at_default(validation_result):
     failed = [f"{c.name}: {c.value_text()} (limit {c.limit_text()})" for c in r.failures]
     assert not failed, "\n".join(failed)
     assert len(r.checks) == 16
-    # the default is within every bound, and so is twice the default (5 ms); 10 ms is not
-    assert r.meta["default_step_s"] == 0.0025
-    assert r.meta["largest_step_within_bounds_s"] == 0.005
+    # the default is the largest step within every bound (10 ms is not)
+    assert r.meta["default_step_s"] == 0.005
+    assert r.meta["largest_step_within_bounds_s"] == r.meta["default_step_s"]
 
 
 def test_shipped_drives_and_the_ros_sim_use_the_default_step():

@@ -50,7 +50,7 @@ def test_coasting_in_gear_uses_no_fuel_neutral_burns_idle_fuel(run):
     in_gear, neutral = les.drives
     assert in_gear.extra["cut_s"] >= 0.9 * L.COAST_S
     assert in_gear.extra["fuel_rate_when_cut_kg_s"] == 0.0
-    assert in_gear.fuel_l < 1e-6            # one 2.5 ms step of idle air before the unit cuts
+    assert in_gear.fuel_l < 1e-6            # one 5 ms step of idle air before the unit cuts
     idle_l_h = neutral.fuel_l / L.COAST_S * 3600.0
     assert 0.5 <= idle_l_h <= 1.0
 

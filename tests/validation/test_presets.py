@@ -7,7 +7,7 @@ must meet: UDDS 5.0-7.0, HWFET 3.8-5.2, US06 5.5-8.0, WLTC 3b 5.0-7.0 L/100 km; 
 1.4-2.0 L petrol engine 0.5-1.0 L/h (Argonne's idle-reduction data: a compact 2 L sedan about
 0.6 L/h); 0-100 km/h at full throttle in 8-13 s (the class's catalogue figures).
 
-The cycle follower runs at the default 2.5 ms step (the step the README's table states). Trace-error
+The cycle follower runs at the default 5 ms step (the step the README's table states). Trace-error
 bounds are
 those of the report car's tests (tests/driver/test_cycle_follower.py: UDDS RMS < 0.4 m/s, HWFET
 < 0.25, max < 3 m/s) and, for US06 (3.8 m/s^2 peaks beyond an 84 kW, 1.37 t car) and WLTC, the

@@ -16,7 +16,7 @@ cases:
 steps_s: [0.0005, 0.001, 0.002, 0.0025, 0.005, 0.01]  # steps compared [s]
 reference_step_s: 0.0001                        # reference step [s]
 sample_s: 0.01                                  # comparison grid [s]
-default_step_s: 0.0025                          # the default step, whose bounds are asserted [s]:
+default_step_s: 0.005                           # the default step, whose bounds are asserted [s]:
                                                 #   the largest step above within every bound
 bounds:                            # largest error allowed at the default step: what a student can
                                    # read off the dashboard and the fuel display

@@ -17,8 +17,8 @@ initial:
   engine_speed_rad_s: 200.0   # [omega_e(0)] ~1910 rev/min, as in the original code
 
 duration_s: 600.0             # simulated time [s]
-step_s: 0.0025                # step h [s]: the default step (see convergence.yaml)
-output_decimation: 40         # record every 0.1 s
+step_s: 0.005                 # step h [s]: the default step (see convergence.yaml)
+output_decimation: 20         # record every 0.1 s
 
 inputs:
   throttle:                   # [alpha_in] demand to the vehicle controller, ramps between points

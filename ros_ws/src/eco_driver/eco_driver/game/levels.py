@@ -205,7 +205,7 @@ def vehicle_presets() -> list[str]:
                   if not p.stem.endswith(("_short", "_long")))
 
 
-def drive_scenario(level: Level, setup: Setup, step_s: float = 0.0025) -> dict:
+def drive_scenario(level: Level, setup: Setup, step_s: float = 0.005) -> dict:
     """The scenario (a mapping, to write as YAML) of one drive of ``level`` with ``setup``."""
     from eco_driver.nodes.params import repo_root
 

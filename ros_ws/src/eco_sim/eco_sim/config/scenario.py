@@ -308,7 +308,7 @@ MIN_STEP_S = 1e-5
 """Smallest step a scenario may give, s: ten times finer than the convergence study's reference
 (1e-4 s); below it a run takes days and gains nothing."""
 MAX_STEP_COUNT = 10 ** 8
-"""Most steps one run may take: at the 2.5 ms default step 2.9 days of sim time, some tens of
+"""Most steps one run may take: at the 5 ms default step 5.8 days of sim time, some tens of
 minutes of wall time headless."""
 
 

@@ -3,7 +3,7 @@
 ====================================  ======  =======  ==================================================
 name                                  type    default  meaning [unit]
 ====================================  ======  =======  ==================================================
-step_s                                double  0.0025   fixed step h without ``--scenario`` (a scenario
+step_s                                double  0.005    fixed step h without ``--scenario`` (a scenario
                                                        brings its own) [s]
 substeps                              int     1        RK4 sub-steps per step [-]
 duration_s                            double  0.0      sim time to run; 0 = until stopped [s]
@@ -52,7 +52,7 @@ POLICIES = ("hold", "brake")
 
 # name: (default, unit, description, min, max): min/max inclusive, as a Bounds (inf = none)
 PARAMETERS = {
-    "step_s": (0.0025, "s", "fixed step h when no scenario gives one (the default step of the convergence study)", 1e-6, 1.0),
+    "step_s": (0.005, "s", "fixed step h when no scenario gives one (the default step of the convergence study)", 1e-6, 1.0),
     "substeps": (1, "-", "RK4 sub-steps per step", 1, 1000),
     "duration_s": (0.0, "s", "sim time to run; 0 = until stopped", 0.0, math.inf),
     "publish_period_s": (0.02, "s", "DDS publication period of every topic in sim time "

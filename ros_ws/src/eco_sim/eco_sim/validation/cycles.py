@@ -25,7 +25,7 @@ PRESETS = ("report", "hatchback")
 """Vehicle presets (``config/vehicles/<name>.yaml``) of the table."""
 CYCLES = (("udds", "UDDS"), ("hwfet", "HWFET"), ("us06", "US06"), ("wltc_class3b", "WLTC 3b"))
 """Drive cycles (``config/cycles/<file>.csv``) and their names."""
-STEP_S = 0.0025
+STEP_S = 0.005
 """The default step (config/scenarios/validation/convergence.yaml)."""
 
 

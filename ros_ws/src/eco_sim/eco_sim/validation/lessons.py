@@ -31,13 +31,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
 
-from eco_sim.config.scenario import load_scenario
+from eco_sim.config.scenario import load_scenario, seconds_to_ns
 from eco_sim.fuel_economy import l_per_100km
 from eco_sim.validation.cycles import preset_path
 from eco_sim.validation.paths import config_dir
 
 DEFAULT_PRESET = "hatchback"
-STEP_S = 0.0025
+STEP_S = 0.005
 KMH = 1.0 / 3.6
 
 
@@ -82,7 +82,8 @@ class Lesson:
 def _scenario(preset: str, duration_s: float, overrides: Sequence[str] = ()):
     base = config_dir() / "scenarios" / "udds_drive.yaml"
     steps = max(1, round(duration_s / STEP_S))
-    duration = f"{steps * 25 // 10000}.{steps * 25 % 10000:04d}"      # whole steps of 2.5 ms
+    ns = steps * seconds_to_ns(STEP_S)                                  # whole steps
+    duration = f"{ns // 1_000_000_000}.{ns % 1_000_000_000:09d}"
     return load_scenario(base, [f"vehicle={preset_path(preset)}", "initial.engine_speed_rad_s=null",
                                 f"duration_s={duration}", f"step_s={STEP_S!r}", *overrides])
 
