@@ -30,9 +30,6 @@ initial_speed_rad_s: 200.0
 # the drivetrain subtracts the friction b_e * omega_e of eq 3a (friction counted once, in b_e).
 map_torque: indicated
 
-# P_acc [W]: alternator / air-conditioning power from the crankshaft. The report has none.
-accessory_power_w: 0.0
-
 # Overrun fuel cut-off: off (the report's map burns 0.3 g/s at throttle 0 at every speed).
 fuel_cutoff: false
 fuel_cutoff_speed_rad_s: 157.08          # omega_cut: 1500 rev/min

@@ -1,6 +1,6 @@
 # Engine of the realistic hatchback preset (../vehicles/hatchback.yaml): a 1.6 L naturally
 # aspirated petrol four, 84 kW at 5565 rev/min, with overrun fuel cut-off, idle speed control,
-# stall, optional stop-start and an accessory load. Schema: eco_sim.models.parameters.EngineParams.
+# stall and optional stop-start (its accessory load is the vehicle file's `accessory:` section). Schema: eco_sim.models.parameters.EngineParams.
 # Sources are named as in models/hatchback_1l6.yaml ([PHEM], [Hey], [Guz], [cal]); others below.
 
 # Brake-torque and fuel map generated from models/hatchback_1l6.yaml (eco-sim engine-map ...).
@@ -18,11 +18,6 @@ viscous_friction_nm_s_rad: 0.0
 fuel_density_kg_l: 0.7489
 # omega_e(0) [rad/s]: the run starts with the engine idling (798 rev/min, [PHEM] idling speed).
 initial_speed_rad_s: 83.57
-
-# P_acc [W]: alternator (electrical base load of a current car 250-500 W at an alternator
-# efficiency of 0.55-0.65) and no air conditioning: 700 W from the crankshaft. [PHEM]'s Pauxnorm
-# = 0.015 P_rated = 1.26 kW includes air conditioning in summer [cal].
-accessory_power_w: 700.0
 
 # Overrun fuel cut-off ("deceleration fuel cut-off", standard on fuel-injected engines): fuel off
 # with the pedal released in gear above 1500 rev/min; fuelling resumes below 1200 rev/min, before

@@ -71,8 +71,6 @@ engine:   # engine control (fuel cut-off, idle, stall, stop-start), maps, shift 
       initial_speed_rad_s: 200.0
       # meaning of the map's torque: 'indicated' (friction b_e omega_e is subtracted by the drivetrain, eq 3a: the report's map) or 'brake' (net of friction and pumping, so b_e must be 0) [choice]
       map_torque: indicated
-      # [P_acc] alternator and air-conditioning power taken from the crankshaft while the engine runs [W], >= 0
-      accessory_power_w: 0.0
       # overrun fuel cut-off on (true) or off: no fuel with the throttle closed, in gear and clutch engaged, above the cut-off speed [choice]
       fuel_cutoff: false
       # [omega_cut] engine speed above which the overrun fuel cut-off starts [rad/s], >= 0
@@ -186,7 +184,7 @@ road:   # the piecewise-linear road (§5.7)
 accessory:   # accessory load: a constant power taken from the crankshaft
   ros__parameters:
     accessory:
-      # [P_acc] power the accessories take from the crankshaft [W], >= 0
+      # [P_acc] power the accessories (alternator, air conditioning) take from the crankshaft while the engine runs [W], >= 0
       power_w: 0.0
       # [omega_acc] engine speed from which the accessories take their full power (below it their torque falls linearly to 0) [rad/s], > 0
       full_power_speed_rad_s: 50.0

@@ -69,8 +69,10 @@ controller:
   pull_away_min_throttle: 0.02
 
 accessory:
-  # [P_acc] a load on the crankshaft beside the engine's own: 0 W here, since this car's
-  # alternator and A/C load is the engine's accessory_power_w (700 W) in its engine file.
-  power_w: 0.0
-  # [omega_acc] engine speed from which such a load takes its full power [rad/s].
-  full_power_speed_rad_s: 50.0
+  # [P_acc] alternator (electrical base load of a current car 250-500 W at an alternator
+  # efficiency of 0.55-0.65) and no air conditioning: 700 W from the crankshaft while the engine
+  # runs. [PHEM]'s Pauxnorm = 0.015 P_rated = 1.26 kW includes air conditioning in summer [cal].
+  power_w: 700.0
+  # [omega_acc] engine speed from which the load takes its full power: half the idle speed
+  # (83.57 rad/s), so the idle controller holds idle with the whole load [rad/s] [cal].
+  full_power_speed_rad_s: 41.785

@@ -20,12 +20,15 @@ REPO = Path(__file__).resolve().parents[2]
 def test_torque_is_power_over_speed_above_the_full_power_speed_and_fades_below():
     assert accessory_torque_nm(200.0, 1000.0, 50.0) == 5.0            # P/ω
     assert accessory_torque_nm(50.0, 1000.0, 50.0) == 20.0            # continuous at ω_acc
-    assert accessory_torque_nm(25.0, 1000.0, 50.0) == 10.0            # P ω / ω_acc²
+    assert accessory_torque_nm(25.0, 1000.0, 50.0) == 10.0            # (P/ω_acc)(ω/ω_acc)
     assert accessory_torque_nm(0.0, 1000.0, 50.0) == 0.0
     assert accessory_torque_nm(-10.0, 1000.0, 50.0) == 0.0
     block = AccessoryLoadBlock("accessory", AccessoryParams(power_w=1000.0))
-    assert block.output((100.0, 200.0)) == (95.0,)                     # T_e − T_acc
-    assert block.report(0.0, None, (100.0, 200.0), None) == (5.0, 1000.0)   # T_acc, T_acc ω_e
+    assert block.output((100.0, 200.0, 1.0)) == (95.0,)                # T_e − T_acc
+    assert block.report(0.0, None, (100.0, 200.0, 1.0), None) == (5.0, 1000.0)   # T_acc, T_acc ω_e
+    # the engine stalled, cranking or stopped (engine_running 0): the loads are off
+    assert block.output((30.0, 200.0, 0.0)) == (30.0,)
+    assert block.report(0.0, None, (30.0, 200.0, 0.0), None) == (0.0, 0.0)
 
 
 def _vehicle_sim(power_w, subsystems=D.VEHICLE, speed_rad_s=200.0):
@@ -80,3 +83,51 @@ def test_a_vehicle_file_written_before_the_accessory_load_still_loads(tmp_path):
     (tmp_path / "vehicles" / "old.yaml").write_text(old)
     v = load(VehicleParams, tmp_path / "vehicles" / "old.yaml")
     assert v.accessory == AccessoryParams() and v.accessory.power_w == 0.0
+
+
+def test_the_hatchbacks_700_w_is_the_vehicles_one_accessory_load():
+    """The hatchback's alternator load is its `accessory:` section (700 W, full power from half
+    its idle speed); the engine has no load of its own. The engine block gives T_e, the accessory
+    block T_e − T_acc to the drivetrain and the shift indicator, /engine/state carries that
+    crankshaft torque and T_acc, and the idle controller holds idle against it."""
+    from eco_sim.config.loader import load
+    from eco_sim.models.parameters import EngineParams
+    hatch = load(VehicleParams, REPO / "config/vehicles/hatchback.yaml")
+    assert hatch.accessory == AccessoryParams(power_w=700.0, full_power_speed_rad_s=41.785)
+    assert hatch.accessory.full_power_speed_rad_s == 0.5 * hatch.engine.idle_speed_rad_s
+    assert not any("accessory" in f.name for f in dataclasses.fields(EngineParams))
+    engine_topic = D.ENGINE.topics[0]
+    assert engine_topic.fields["engine_torque_nm"] == "accessory.crankshaft_torque_nm"
+    assert engine_topic.fields["accessory_torque_nm"] == "accessory.accessory_torque_nm"
+    conn = D.wiring(D.VEHICLE)
+    assert conn["drivetrain.engine_torque_nm"] == "accessory.crankshaft_torque_nm"
+    assert conn["shift_indicator.engine_torque_nm"] == "accessory.crankshaft_torque_nm"
+    assert conn["accessory.engine_torque_nm"] == "engine.engine_torque_nm"
+    assert conn["accessory.engine_running"] == "ecu.engine_running"
+    # running at 2000 rev/min: T_acc = P/ω_e, and the drivetrain gets T_e − T_acc
+    setup = D.Setup(hatch, Road.from_params(RoadParams()), EngineMap.from_json(hatch.engine.map_file),
+                    D.initial_conditions(hatch), DriverInputBlock("driver"), hatch.tyre.model)
+    diagram = D.build_diagram(setup)[0]
+    sim = Simulator(diagram, step_ns=5_000_000)
+    ctx = sim.create_context()
+    sim.advance(ctx, 200)                               # 1 s at idle in neutral
+    w = ctx.get("drivetrain.engine_speed_rad_s")
+    assert w == pytest.approx(hatch.engine.idle_speed_rad_s, rel=0.01)   # idle holds the load
+    t_acc = ctx.get("accessory.accessory_torque_nm")
+    assert t_acc == pytest.approx(700.0 / w, rel=1e-12)
+    assert ctx.get("accessory.crankshaft_torque_nm") == ctx.get("engine.engine_torque_nm") - t_acc
+
+
+def test_an_engine_file_with_the_old_accessory_key_says_where_it_moved(tmp_path):
+    """`accessory_power_w` in an engine file (where the load lived before it became a subsystem):
+    a config error naming file, line and field, and where the load is now."""
+    import shutil
+    from eco_sim.config.loader import load
+    from eco_sim.errors import ConfigError
+    for d in ("engines", "gearsets", "tyres", "vehicles"):
+        shutil.copytree(REPO / "config" / d, tmp_path / d)
+    engine = tmp_path / "engines" / "2l_turbo_gasoline.yaml"
+    engine.write_text(engine.read_text() + "accessory_power_w: 700.0\n")
+    with pytest.raises(ConfigError, match=r"2l_turbo_gasoline\.yaml:\d+: field "
+                                          r"'engine\.accessory_power_w'.*it moved: .*accessory\.power_w"):
+        load(VehicleParams, tmp_path / "vehicles" / "eco_academy_table3.yaml")

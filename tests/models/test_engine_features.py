@@ -23,6 +23,7 @@ ROOT = Path(__file__).resolve().parents[2]
 HATCH = load(VehicleParams, ROOT / "config" / "vehicles" / "hatchback.yaml")
 HMAP = EngineMap.from_json(HATCH.engine.map_file)
 P = HATCH.engine
+ACC = HATCH.accessory          # its 700 W accessory load (eco_sim.models.accessory)
 
 # ECU inputs: (w, throttle, gear_ratio, clutch_pedal, brake, speed, override, clutch_demand, key)
 def u(w=200.0, throttle=0.0, ratio=5.6, clutch=1.0, brake=0.0, speed=10.0, override=0.0,
@@ -54,10 +55,10 @@ def test_fuel_cutoff_hysteresis_and_clutch():
 
 
 def test_cut_gives_motoring_torque_and_no_fuel():
-    eng = EngineBlock("engine", HMAP, P)
-    t, fuel, alpha, isc, acc = eng.output((300.0, 0.0, RUNNING, 1.0, 0.0))
+    eng = EngineBlock("engine", HMAP, P, ACC)
+    t, fuel, alpha, isc = eng.output((300.0, 0.0, RUNNING, 1.0, 0.0))
     assert fuel == 0.0 and alpha == 0.0
-    assert t == pytest.approx(HMAP.torque_nm_at(300.0, 0.0) - P.accessory_power_w / 300.0)
+    assert t == HMAP.torque_nm_at(300.0, 0.0)       # the accessory load takes its share after
     assert t < 0.0                                                  # engine braking
     t2, fuel2, *_ = eng.output((300.0, 0.0, RUNNING, 0.0, 0.0))     # no cut: the idle air burns fuel
     assert fuel2 > 0.0
@@ -115,15 +116,21 @@ def test_restart_fuel_integrates_to_restart_fuel_g():
 
 
 def test_idle_feedforward_holds_idle_and_accessory_torque():
-    eng = EngineBlock("engine", HMAP, P)
-    t, *_ = eng.output((P.idle_speed_rad_s, 0.0, RUNNING, 0.0, 0.0))
-    assert t == pytest.approx(0.0, abs=1e-6)                        # net torque 0 at idle: it holds
-    t_low, _, alpha_low, isc, _ = eng.output((0.8 * P.idle_speed_rad_s, 0.0, RUNNING, 0.0, 0.0))
-    assert t_low > 0.0 and isc == 1.0                               # below idle it opens
-    t_high, *_ = eng.output((1.5 * P.idle_speed_rad_s, 0.0, RUNNING, 0.0, 0.0))
-    assert t_high < 0.0                                             # above idle it closes
-    assert eng.accessory_torque_nm(200.0) == pytest.approx(P.accessory_power_w / 200.0)
+    """The feed-forward opening holds idle against the vehicle's accessory load: at ω_idle the
+    engine gives T_acc (700 W / 83.57 rad/s = 8.4 N m), so the crankshaft torque is 0."""
+    eng = EngineBlock("engine", HMAP, P, ACC)
+    w_idle = P.idle_speed_rad_s
+    assert eng.accessory_torque_nm(w_idle) == pytest.approx(700.0 / 83.57, rel=1e-12)
+    t, *_ = eng.output((w_idle, 0.0, RUNNING, 0.0, 0.0))
+    assert t - eng.accessory_torque_nm(w_idle) == pytest.approx(0.0, abs=1e-6)   # it holds
+    t_low, _, alpha_low, isc = eng.output((0.8 * w_idle, 0.0, RUNNING, 0.0, 0.0))
+    assert t_low - eng.accessory_torque_nm(0.8 * w_idle) > 0.0 and isc == 1.0  # below: opens
+    t_high, *_ = eng.output((1.5 * w_idle, 0.0, RUNNING, 0.0, 0.0))
+    assert t_high - eng.accessory_torque_nm(1.5 * w_idle) < 0.0                # above: closes
+    assert eng.accessory_torque_nm(200.0) == 700.0 / 200.0
     assert eng.accessory_torque_nm(0.0) == 0.0
+    # without the load the feed-forward opening is smaller
+    assert EngineBlock("engine", HMAP, P).idle_feedforward < eng.idle_feedforward
 
 
 def test_report_engine_gives_the_bare_map_bit_for_bit(seed_map):
@@ -147,7 +154,7 @@ def test_shift_indicator_recommends_least_fuel_gear_within_speed_limits():
     fuel_of = {}
     for k in range(1, 6):
         if P.shift_min_speed_rad_s <= speeds[k - 1] <= P.shift_max_speed_rad_s:
-            need = 5000.0 / speeds[k - 1] + P.accessory_power_w / speeds[k - 1]
+            need = 5000.0 / speeds[k - 1] + ACC.power_w / speeds[k - 1]
             lo, hi = 0.0, 1.0
             for _ in range(40):
                 mid = 0.5 * (lo + hi)

@@ -175,10 +175,10 @@ CONTROLLER = Subsystem(
 
 def _engine_blocks(s: Setup):
     v = s.vehicle
-    engine = EngineBlock("engine", s.engine_map, v.engine)
+    engine = EngineBlock("engine", s.engine_map, v.engine, v.accessory)
     return [EngineControlBlock("ecu", v.engine), engine,
             ShiftIndicatorBlock("shift_indicator", s.engine_map, v.engine, v.gearbox.gear_ratios,
-                                engine.accessory_torque_nm),
+                                engine.accessory_torque_nm if v.accessory.power_w else None),
             FuelIntegratorBlock("fuel", v.engine.fuel_density_kg_l)]
 
 
@@ -203,19 +203,18 @@ ENGINE = Subsystem(
                  "ecu.start_request": "ignition.start_request",
                  "shift_indicator.wheel_speed_rad_s": "drivetrain.wheel_speed_rad_s",
                  "shift_indicator.engine_speed_rad_s": "drivetrain.engine_speed_rad_s",
-                 "shift_indicator.engine_torque_nm": "engine.engine_torque_nm",
                  "shift_indicator.gear_ratio": "drivetrain.gear_ratio",
                  "fuel.fuel_rate_kg_s": "engine.fuel_rate_kg_s"},
     topics=(Topic("/engine/state", "eco_msgs/msg/EngineState", {
         "engine_speed_rad_s": "drivetrain.engine_speed_rad_s",
-        "throttle": "controller.throttle", "engine_torque_nm": "engine.engine_torque_nm",
+        "throttle": "controller.throttle", "engine_torque_nm": "accessory.crankshaft_torque_nm",
         "fuel_rate_g_s": ("engine.fuel_rate_kg_s", G_PER_KG),
         "fuel_used_kg": "fuel.fuel_used_kg", "fuel_used_l": "fuel.fuel_used_l",
         "engine_state": "ecu.engine_state", "engine_running": "ecu.engine_running",
         "fuel_cut_active": "ecu.fuel_cut_active",
         "idle_control_active": "engine.idle_control_active",
         "throttle_effective": "engine.throttle_effective",
-        "accessory_torque_nm": "engine.accessory_torque_nm",
+        "accessory_torque_nm": "accessory.accessory_torque_nm",
         "recommended_gear": "shift_indicator.recommended_gear"},
         kinds={"engine_state": "int", "engine_running": "bool", "fuel_cut_active": "bool",
                "idle_control_active": "bool", "recommended_gear": "int"},
@@ -286,7 +285,10 @@ ACCESSORY = Subsystem(
     node="accessory", doc="accessory load: a constant power taken from the crankshaft",
     sections={"accessory": P.AccessoryParams},
     blocks=lambda s: [AccessoryLoadBlock("accessory", s.vehicle.accessory)],
-    connections={"accessory.engine_speed_rad_s": "drivetrain.engine_speed_rad_s"},
+    connections={"accessory.engine_speed_rad_s": "drivetrain.engine_speed_rad_s",
+                 "accessory.engine_running": "ecu.engine_running",
+                 # the shift indicator reads the power that reaches the drivetrain
+                 "shift_indicator.engine_torque_nm": "accessory.crankshaft_torque_nm"},
     inserts={"drivetrain.engine_torque_nm": ("accessory.engine_torque_nm",
                                              "accessory.crankshaft_torque_nm")})
 
@@ -325,7 +327,7 @@ SIM = Subsystem(
         Topic("/joint_states", "sensor_msgs/msg/JointState", {
             "velocity": ("drivetrain.engine_speed_rad_s", "drivetrain.wheel_speed_rad_s",
                          "drivetrain.wheel_speed_rad_s"),
-            "effort": ("engine.engine_torque_nm", "drivetrain.gearbox_torque_nm",
+            "effort": ("accessory.crankshaft_torque_nm", "drivetrain.gearbox_torque_nm",
                        "tyre.tyre_torque_nm")},
             constants={"name": list(JOINTS)},
             content="joints `engine`, `gearbox_output`, `wheel`: velocity, effort; position "

@@ -199,6 +199,9 @@ def _unknown_key_error(cls: type, key: Any, value: Any, loc: _Loc, path: str) ->
     names = [f.name for f in _init_fields(cls)]
     near = difflib.get_close_matches(str(key), names, n=1)
     hint = f"; did you mean '{near[0]}'?" if near else ""
+    moved = getattr(cls, "MOVED_KEYS", {}).get(str(key))      # a key that moved elsewhere
+    if moved:
+        hint = f"; it moved: {moved}"
     return ConfigError(loc.label(), _join(path, key), _shown(value),
                        f"one of the keys of {cls.__name__} ({', '.join(names)}): "
                        f"'{key}' is an unknown key{hint}")

@@ -17,8 +17,10 @@ adds, each switched by a parameter of :class:`~eco_sim.models.parameters.EngineP
 * **stop-start**: at standstill with the brake held and the throttle released the engine stops;
   brake release, throttle or a clutch press cranks it again; every start costs ``restart_fuel_g``,
   spread over its first second of running;
-* **accessory load** P_acc: T_acc = P_acc / ω_e taken from the crankshaft while the engine turns
-  on its own (faded linearly to 0 below half the idle speed).
+
+The accessory load on the crankshaft is a block of its own (:mod:`eco_sim.models.accessory`,
+between this engine and the drivetrain); the idle controller's feed-forward opening accounts
+for it.
 
 Cranking: the starter drives the crankshaft with T_start (against the engine's friction) until
 ω_e ≥ ω_start; a start that takes longer than ``crank_time_max_s`` gives up (stalled).
@@ -34,6 +36,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 from eco_sim.framework.block import DynamicBlock, FunctionBlock
+from eco_sim.models.accessory import accessory_torque_nm
 from eco_sim.models.engine_map import EngineMap
 
 G_PER_KG = 1000.0
@@ -182,11 +185,11 @@ class EngineBlock(FunctionBlock):
     in  engine_state                   -    :class:`EngineControlBlock` state code
     in  fuel_cut_active                -    1.0: overrun cut-off
     in  restart_fuel_rate_kg_s       kg/s   a start's extra fuel
-    out engine_torque_nm              N m   T_e at the crankshaft, net of accessories
+    out engine_torque_nm              N m   T_e at the crankshaft (the accessory load, a block of
+                                            its own, takes its share after it)
     out fuel_rate_kg_s               kg/s   ḟ
     out throttle_effective             -    α applied to the map (pedal or idle controller)
     out idle_control_active            -    1.0 while the idle controller opens more than the pedal
-    out accessory_torque_nm           N m   T_acc taken by the accessories
     ===============================  =====  ==============================================
 
     With every feature off (the report's engine) the outputs are the map's, bit for bit as
@@ -195,11 +198,12 @@ class EngineBlock(FunctionBlock):
 
     input_ports = ("engine_speed_rad_s", "throttle", "engine_state", "fuel_cut_active",
                    "restart_fuel_rate_kg_s")
-    output_ports = ("engine_torque_nm", "fuel_rate_kg_s", "throttle_effective", "idle_control_active",
-                    "accessory_torque_nm")
+    output_ports = ("engine_torque_nm", "fuel_rate_kg_s", "throttle_effective", "idle_control_active")
 
-    def __init__(self, name: str, engine_map: EngineMap, params):
-        """``params``: :class:`~eco_sim.models.parameters.EngineParams`."""
+    def __init__(self, name: str, engine_map: EngineMap, params, accessory=None):
+        """``params``: :class:`~eco_sim.models.parameters.EngineParams`; ``accessory``: the
+        vehicle's :class:`~eco_sim.models.parameters.AccessoryParams` (the load the idle
+        controller's feed-forward holds idle against; None: no accessory load)."""
         super().__init__(name)
         self.engine_map = engine_map
         self.params = params
@@ -210,19 +214,17 @@ class EngineBlock(FunctionBlock):
         self.inv_idle = 1.0 / self.idle_rad_s
         self.idle_gain = float(params.idle_control_gain)
         self.idle_max = float(params.idle_control_max_throttle)
-        self.accessory_w = float(params.accessory_power_w)
+        self.accessory = accessory
         self.fade_rad_s = 0.5 * self.idle_rad_s
         self.starter_nm = float(params.starter_torque_nm)
         self.idle_feedforward = self._idle_feedforward() if self.idle_control else 0.0
 
     # -- pieces ------------------------------------------------------------------------------
     def accessory_torque_nm(self, w: float) -> float:
-        """T_acc = P_acc / ω_e, faded linearly to 0 below half the idle speed."""
-        if self.accessory_w == 0.0 or w <= 0.0:
-            return 0.0
-        if w < self.fade_rad_s:
-            return self.accessory_w / self.fade_rad_s * (w / self.fade_rad_s)
-        return self.accessory_w / w
+        """T_acc of the vehicle's accessory load at ω_e = ``w`` with the engine running
+        (:func:`eco_sim.models.accessory.accessory_torque_nm`)."""
+        a = self.accessory
+        return 0.0 if a is None else accessory_torque_nm(w, a.power_w, a.full_power_speed_rad_s)
 
     def motoring_torque_nm(self, w: float) -> float:
         """Torque of the unfired engine: the brake map's closed-throttle row (an indicated map
@@ -255,15 +257,14 @@ class EngineBlock(FunctionBlock):
     def output(self, u):
         if not self.featured:
             torque, fuel_g_s = self.engine_map.lookup(u[0], u[1])
-            return (torque, fuel_g_s / G_PER_KG, u[1], 0.0, 0.0)
+            return (torque, fuel_g_s / G_PER_KG, u[1], 0.0)
         return self._featured_output(u)
 
     def _featured_output(self, u):
         w, pedal, state = u[0], u[1], u[2]
         if state == RUNNING:
-            acc = self.accessory_torque_nm(w)
             if u[3] > 0.5:                       # overrun fuel cut-off
-                return (self.motoring_torque_nm(w) - acc, 0.0, 0.0, 0.0, acc)
+                return (self.motoring_torque_nm(w), 0.0, 0.0, 0.0)
             alpha = pedal
             isc = 0.0
             if self.idle_control:
@@ -281,10 +282,10 @@ class EngineBlock(FunctionBlock):
                     alpha = a
                     isc = 1.0
             torque, fuel_g_s = self.engine_map.lookup(w, alpha)
-            return (torque - acc, fuel_g_s / G_PER_KG + u[4], alpha, isc, 0.0 + acc)
+            return (torque, fuel_g_s / G_PER_KG + u[4], alpha, isc)
         if state == CRANKING:
-            return (self.starter_nm + self.motoring_torque_nm(w), 0.0, 0.0, 0.0, 0.0)
-        return (self.motoring_torque_nm(w), 0.0, 0.0, 0.0, 0.0)
+            return (self.starter_nm + self.motoring_torque_nm(w), 0.0, 0.0, 0.0)
+        return (self.motoring_torque_nm(w), 0.0, 0.0, 0.0)
 
 
 class EngineMapBlock(FunctionBlock):

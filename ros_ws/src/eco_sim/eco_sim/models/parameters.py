@@ -77,6 +77,10 @@ MAP_TORQUE_MEANINGS = ("indicated", "brake")
 class EngineParams(_Checked):
     """Engine (§5.2) and its crankshaft inertia (§5.3)."""
 
+    MOVED_KEYS = {     # (not a field: no annotation) keys of older files, and where they went
+        "accessory_power_w": "the accessory load is the vehicle's `accessory:` section "
+                             "(accessory.power_w, AccessoryParams)"}
+
     map_file: str = _p("2L_Turbo_Gasoline.json", "path", "-",
                        "engine torque and fuel-flow map (JSON), relative to the config file naming it")
     inertia_kg_m2: float = _p(1.0, "kg m^2", "I_e", "crankshaft and flywheel moment of inertia",
@@ -93,9 +97,6 @@ class EngineParams(_Checked):
                          "meaning of the map's torque: 'indicated' (friction b_e omega_e is "
                          "subtracted by the drivetrain, eq 3a: the report's map) or 'brake' (net of "
                          "friction and pumping, so b_e must be 0)")
-    accessory_power_w: float = _p(0.0, "W", "P_acc",
-                                  "alternator and air-conditioning power taken from the crankshaft "
-                                  "while the engine runs", min=0.0)
     fuel_cutoff: bool = _p(False, "choice", "-",
                            "overrun fuel cut-off on (true) or off: no fuel with the throttle closed, "
                            "in gear and clutch engaged, above the cut-off speed")
@@ -168,8 +169,7 @@ class EngineParams(_Checked):
     @property
     def has_features(self) -> bool:
         """Any engine feature on (else the engine is the report's bare map, §5.2)."""
-        return (self.fuel_cutoff or self.idle_control or self.stop_start
-                or self.accessory_power_w > 0.0)
+        return self.fuel_cutoff or self.idle_control or self.stop_start
 
 
 @dataclass(frozen=True)
@@ -317,8 +317,8 @@ class ControllerParams(_Checked):
 class AccessoryParams(_Checked):
     """Accessory load (alternator, air conditioning, pumps): a constant power from the crankshaft."""
 
-    power_w: float = _p(0.0, "W", "P_acc", "power the accessories take from the crankshaft",
-                        min=0.0)
+    power_w: float = _p(0.0, "W", "P_acc", "power the accessories (alternator, air conditioning) "
+                        "take from the crankshaft while the engine runs", min=0.0)
     full_power_speed_rad_s: float = _p(50.0, "rad/s", "omega_acc",
                                        "engine speed from which the accessories take their full "
                                        "power (below it their torque falls linearly to 0)",
