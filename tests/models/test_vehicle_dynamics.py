@@ -102,7 +102,4 @@ def test_gravity_case_energy_and_balance(run, source_cls):
     assert by_t[30.0] == pytest.approx(v_peak, rel=1e-9)
     assert by_t[60.0] == pytest.approx(0.0, abs=1e-9)
     assert by_t[90.0] == pytest.approx(by_t[80.0], abs=1e-9)
-    # rolled back down for 20 s: the stop at 60 s is an instant at rest, and the direction the
-    # car then takes is decided at the next step start with the forces of that instant, so the
-    # roll back starts up to one step (10 ms) late: up to g sin 0.1 x 10 ms slower
-    assert -v_peak - 1e-9 <= by_t[80.0] <= -v_peak + 10.0 * math.sin(0.1) * 0.01 + 1e-9
+    assert by_t[80.0] == pytest.approx(-v_peak, rel=1e-9)    # rolled back down for 20 s

@@ -9,12 +9,13 @@ or 0 for "at rest":
 
 * moving (d = ±1): F_RR = d·m g C_RR, a smooth right-hand side for RK4. A witness watches d·ẋ;
   when it falls through zero the crossing is located within the step and the handler puts ẋ = 0
-  and the car at rest. Whether it moves off again, either way (rolling back on a hill), is decided
-  at the next step start like at any other time at rest, with the forces of that instant: the
-  tyre force held over the step of the stop is the one of its start, which at a braked stop is
-  the braking force, not the force that holds the stopped car (the tyre's static hold,
-  :meth:`eco_sim.models.tyre.TransientSlipTyreBlock.static_hold`). So a reversal starts up to
-  one step late (an O(h) offset, like the scheme's).
+  and decides: at rest if |F_w − F_grav| ≤ m g C_RR (static friction holds), otherwise moving in
+  the direction of F_w − F_grav (the car reverses without stopping, e.g. rolling back on a hill).
+  Except when the tyre force was braking the car (F_w opposed the motion that ended): the force
+  held over the step is then the braking force of the step start, not the force that holds the
+  stopped car, which the tyre gives only once both sides of it are at rest (its static hold,
+  :meth:`eco_sim.models.tyre.TransientSlipTyreBlock.static_hold`); so the car is put at rest, and
+  whether it moves off is decided at the next step start, with the forces of that instant.
 * at rest (d = 0): ẍ = ẋ = 0 while |F_w − F_grav| ≤ m g C_RR; checked at each step start
   (:meth:`update_mode`), which starts motion in the direction of the net force once it exceeds the
   static limit. So a car stops at zero without reversing, and stays at rest under a balanced load.
@@ -133,4 +134,6 @@ class VehicleDynamicsBlock(DynamicBlock):
         return mode * x[1]
 
     def _on_stop(self, t_s, x, u, mode):
-        return AT_REST, (x[0], 0.0)
+        if u[0] * mode < 0.0:       # the tyre was braking the car: decided at the next step start
+            return AT_REST, (x[0], 0.0)
+        return self._start_mode(u), (x[0], 0.0)
