@@ -15,40 +15,19 @@ rosbag2_bagfile_information:
       type_description_hash: ''
     message_count: 1
   - topic_metadata:
-      name: /clock
-      type: rosgraph_msgs/msg/Clock
+      name: /driver/pedal_applied
+      type: eco_msgs/msg/PedalDemand
+      serialization_format: cdr
+      offered_qos_profiles: ''
+      type_description_hash: ''
+    message_count: 2206
+  - topic_metadata:
+      name: /controller/state
+      type: eco_msgs/msg/ControllerState
       serialization_format: cdr
       offered_qos_profiles: ''
       type_description_hash: ''
     message_count: 1201
-  - topic_metadata:
-      name: /odom
-      type: nav_msgs/msg/Odometry
-      serialization_format: cdr
-      offered_qos_profiles: ''
-      type_description_hash: ''
-    message_count: 1201
-  - topic_metadata:
-      name: /joint_states
-      type: sensor_msgs/msg/JointState
-      serialization_format: cdr
-      offered_qos_profiles: ''
-      type_description_hash: ''
-    message_count: 1201
-  - topic_metadata:
-      name: /dashboard
-      type: eco_msgs/msg/Dashboard
-      serialization_format: cdr
-      offered_qos_profiles: ''
-      type_description_hash: ''
-    message_count: 1201
-  - topic_metadata:
-      name: /diagnostics
-      type: diagnostic_msgs/msg/DiagnosticArray
-      serialization_format: cdr
-      offered_qos_profiles: ''
-      type_description_hash: ''
-    message_count: 121
   - topic_metadata:
       name: /engine/state
       type: eco_msgs/msg/EngineState
@@ -85,12 +64,40 @@ rosbag2_bagfile_information:
       type_description_hash: ''
     message_count: 1201
   - topic_metadata:
-      name: /controller/state
-      type: eco_msgs/msg/ControllerState
+      name: /clock
+      type: rosgraph_msgs/msg/Clock
       serialization_format: cdr
       offered_qos_profiles: ''
       type_description_hash: ''
     message_count: 1201
+  - topic_metadata:
+      name: /odom
+      type: nav_msgs/msg/Odometry
+      serialization_format: cdr
+      offered_qos_profiles: ''
+      type_description_hash: ''
+    message_count: 1201
+  - topic_metadata:
+      name: /joint_states
+      type: sensor_msgs/msg/JointState
+      serialization_format: cdr
+      offered_qos_profiles: ''
+      type_description_hash: ''
+    message_count: 1201
+  - topic_metadata:
+      name: /dashboard
+      type: eco_msgs/msg/Dashboard
+      serialization_format: cdr
+      offered_qos_profiles: ''
+      type_description_hash: ''
+    message_count: 1201
+  - topic_metadata:
+      name: /diagnostics
+      type: diagnostic_msgs/msg/DiagnosticArray
+      serialization_format: cdr
+      offered_qos_profiles: ''
+      type_description_hash: ''
+    message_count: 121
   - topic_metadata:
       name: /driver/pedal_demand
       type: eco_msgs/msg/PedalDemand
@@ -98,13 +105,6 @@ rosbag2_bagfile_information:
       offered_qos_profiles: ''
       type_description_hash: ''
     message_count: 1202
-  - topic_metadata:
-      name: /driver/pedal_applied
-      type: eco_msgs/msg/PedalDemand
-      serialization_format: cdr
-      offered_qos_profiles: ''
-      type_description_hash: ''
-    message_count: 2206
   - topic_metadata:
       name: /joy
       type: sensor_msgs/msg/Joy
@@ -134,8 +134,8 @@ rosbag2_bagfile_information:
       nanoseconds: 120000000000
     message_count: 15541
   custom_data:
-    eco_sim.config_sha256: e8477db8c9015c4d1b8480da68a226ecf3c0450f1b81acea82b4a60ed115301b
-    eco_sim.git_revision: cb7cf035d6743226374909229484986ee6b5be67
+    eco_sim.config_sha256: 9ef1158ebdc5778529971c2cfcf548ffac84b3b1c3d31ab9c3a4c9313e19a7b6
+    eco_sim.git_revision: 5218942cc687e49e5c1d257a653dbb3f7419028a
     eco_sim.driver: eco-cycle-follower cycle=config/cycles/udds.csv gains=config/drivers/cycle_follower.yaml
-    eco_sim.step_ns: '2500000'
+    eco_sim.step_ns: '5000000'
   ros_distro: jazzy
