@@ -49,4 +49,5 @@ def test_sample_bag_still_re_simulates_identically():
     sample again (bags/README.md)."""
     r = rosproc.run("eco-bag", "verify", str(SAMPLE), timeout=120)
     assert r.returncode == 0, r.stdout + r.stderr
-    assert r.stdout.startswith("identical: ") and "over steps 0..48000" in r.stdout
+    # the whole 120 s: 24 000 steps of the 5 ms default step
+    assert r.stdout.startswith("identical: ") and "over steps 0..24000" in r.stdout
