@@ -76,7 +76,7 @@ def test_every_topic_encodes_to_the_middlewares_canonical_bytes_along_a_drive():
             assert _equal_but_nan(deserialize_message(data, f.msg_type), msg), f.name
             nan_seen |= f.name == "/dashboard" and math.isnan(msg.instant_l_100km)
             checked += 1
-        sim.advance(ctx, 400)               # 1 s
+        sim.advance(ctx, 1_000_000_000 // scenario.step_ns)     # 1 s
     assert checked == 40 * len(fillers)
     assert nan_seen, "the drive never showed a NaN consumption (at rest): test the NaN bits"
 

@@ -502,7 +502,7 @@ class DeterministicExecutor:
         self.budget = 0
         if fut is not None and not fut.done():
             fut.set_result(message)
-            self._answer_pending = True     # the request's task ends at the next spin
+            self._answer_pending = True     # spun until the request's task has answered
 
     def _fill(self, response, success=True, message=""):
         response.success = success
@@ -533,6 +533,7 @@ class DeterministicExecutor:
         self.budget = steps
         self.budget_future = fut = Future()
         message = await fut
+        self._answer_pending = False
         return self._fill(response, True, f"{what}: {message}")
 
     async def _srv_step(self, request, response):
@@ -691,7 +692,6 @@ class DeterministicExecutor:
         ready = self._answer_pending or waiter.wait(timeout_s)
         self._last_look = now = time.monotonic()
         if ready or now - self._last_spin >= IDLE_SPIN_PERIOD_S:
-            self._answer_pending = False
             self.spin(0.0)
 
     def _pace(self) -> None:
