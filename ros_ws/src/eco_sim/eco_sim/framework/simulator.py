@@ -98,13 +98,19 @@ class Simulator:
     """Runs a :class:`~eco_sim.framework.diagram.Diagram` on contexts at a fixed step."""
 
     def __init__(self, diagram, step_ns: int, substeps: int = 1, event_tolerance_ns: int = 1,
-                 inline: bool | None = None):
+                 inline: bool | None = None, engine: str = "python"):
         """``inline``: write the blocks' simple methods into the generated sub-step instead of
         calling them (:mod:`eco_sim.framework.inlining`; the same results, bit for bit). A
         debugger needs nothing: while a trace function is set (pdb, an IDE's debugger, coverage)
         the simulator runs the generated step with the calls, so a breakpoint in a block's method
         stops there. ``inline=False`` (or ``ECO_SIM_INLINE=0`` for every simulator of a process)
-        keeps the calls always. Default (None): inlined unless ``ECO_SIM_INLINE=0``."""
+        keeps the calls always. Default (None): inlined unless ``ECO_SIM_INLINE=0``.
+
+        ``engine``: ``"python"`` (the reference) or ``"numba"``, which runs :meth:`advance` in a
+        kernel compiled from the same diagram (:mod:`eco_sim.fast`, the same numbers bit for bit).
+        When the kernel cannot run the diagram (a block without a compiled form, numba missing)
+        the Python path runs instead, with a warning that says why; :attr:`engine` tells which
+        engine runs and :attr:`engine_note` why the requested one does not."""
         if not isinstance(step_ns, int) or isinstance(step_ns, bool) or step_ns <= 0:
             raise ValueError(f"step_ns must be a positive integer number of nanoseconds, got {step_ns!r}")
         if not isinstance(substeps, int) or substeps < 1 or step_ns % substeps:
@@ -135,6 +141,21 @@ class Simulator:
                     reads.append((b, name, getattr(b, name)))
         self._watched = reads + inliner.bound_reads
         self._watched_globals = list(inliner.bound_globals)
+        self._fast = None
+        self.engine = "python"
+        self.engine_note = ""
+        if engine not in ("python", "numba"):
+            raise ValueError(f"engine must be 'python' or 'numba', got {engine!r}")
+        if engine == "numba":
+            from eco_sim.fast import FastPathUnavailable, compile_runner
+            try:
+                self._fast = compile_runner(self)
+                self.engine = "numba"
+            except FastPathUnavailable as e:
+                import warnings
+                self.engine_note = f"the numba engine cannot run this diagram: {e}; running " \
+                                   "the Python reference path"
+                warnings.warn(self.engine_note, RuntimeWarning, stacklevel=2)
 
     def _generate(self, inline: bool):
         """Generate and compile the step: ((source, write_outputs, write_reports, substep),
@@ -232,6 +253,11 @@ class Simulator:
     def advance(self, ctx: Context, n_steps: int = 1) -> None:
         """Advance ``ctx`` by ``n_steps`` whole steps."""
         self._prepare()
+        if self._fast is not None:
+            self._fast.advance(ctx, n_steps)
+            if self._write_reports is not None:
+                self._write_reports(ctx)
+            return
         substep = self._substep
         if self.substeps == 1:
             for _ in range(n_steps):

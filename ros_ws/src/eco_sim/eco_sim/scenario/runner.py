@@ -40,8 +40,10 @@ def scenario_driver(scenario: Scenario) -> SourceBlock:
 
 
 def build_simulation(scenario: Scenario, driver=None, tyre_model: str | None = None,
-                     builder: DiagramBuilder | None = None) -> tuple[Simulator, Context]:
-    """The scenario's vehicle on its road with ``driver`` (default: the scenario's own driver)."""
+                     builder: DiagramBuilder | None = None,
+                     engine: str = "python") -> tuple[Simulator, Context]:
+    """The scenario's vehicle on its road with ``driver`` (default: the scenario's own driver);
+    ``engine``: the simulator's (``"python"`` or ``"numba"``, :class:`Simulator`)."""
     vehicle = scenario.vehicle
     engine_map = EngineMap.from_json(vehicle.engine.map_file)
     road = Road.from_params(scenario.road, source="scenario road")
@@ -50,7 +52,7 @@ def build_simulation(scenario: Scenario, driver=None, tyre_model: str | None = N
                                     engine_map, tyre_model=tyre_model, builder=builder,
                                     initial_wheel_speed_rad_s=initial.wheel_speed_rad_s,
                                     initial_clutch_locked=initial.clutch_locked)
-    sim = Simulator(diagram, step_ns=scenario.step_ns, substeps=scenario.substeps)
+    sim = Simulator(diagram, step_ns=scenario.step_ns, substeps=scenario.substeps, engine=engine)
     return sim, sim.create_context()
 
 
