@@ -56,9 +56,12 @@ class FollowResult:
 
 
 def follow_cycle(scenario: Scenario, cycle: DriveCycle, gains: FollowerGains = FollowerGains(),
-                 progress: Optional[Callable[[float, float], None]] = None) -> FollowResult:
-    """Follow ``cycle`` for its whole duration with the scenario's vehicle, road and step."""
-    sim, ctx = build_simulation(scenario, driver=DriverInputBlock(DRIVER, gear=scenario.initial.gear))
+                 progress: Optional[Callable[[float, float], None]] = None,
+                 engine: str = "python") -> FollowResult:
+    """Follow ``cycle`` for its whole duration with the scenario's vehicle, road and step
+    (``engine``: the simulator's, ``"python"`` or ``"numba"``)."""
+    sim, ctx = build_simulation(scenario, driver=DriverInputBlock(DRIVER, gear=scenario.initial.gear),
+                                engine=engine)
     engine_map = EngineMap.from_json(scenario.vehicle.engine.map_file)
     follower = CycleFollower(cycle, VehicleForFollower.from_params(scenario.vehicle), engine_map,
                              gains, initial_gear=scenario.initial.gear)

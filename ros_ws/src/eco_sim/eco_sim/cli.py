@@ -3,6 +3,7 @@
 Sub-commands::
 
     eco-sim run SCENARIO.yaml [--csv OUT.csv] [--set key=value ...] [--tyre steady|transient]
+                [--engine python|numba]
     eco-sim validate --out DIR        # every §8 validation test, PNG figures and summary.md
     eco-sim lessons --out DIR [--vehicle PRESET]   # eco-driving lessons: lessons.md + PNG each
     eco-sim cycles [--out FILE.md]    # every preset over UDDS, HWFET, US06, WLTC 3b (README table)
@@ -60,9 +61,10 @@ def cmd_run(args) -> int:
     start = time.perf_counter()
     if bar is not None:
         with bar:
-            result = run_scenario(scenario, tyre_model=args.tyre, progress=progress)
+            result = run_scenario(scenario, tyre_model=args.tyre, progress=progress,
+                                  engine=args.engine)
     else:
-        result = run_scenario(scenario, tyre_model=args.tyre)
+        result = run_scenario(scenario, tyre_model=args.tyre, engine=args.engine)
     wall_s = time.perf_counter() - start
     if args.csv:
         result.write_csv(args.csv)
@@ -73,6 +75,8 @@ def cmd_run(args) -> int:
     print(f"scenario      {scenario.name or args.scenario}")
     print(f"simulated     {sim_s:.3f} s in {scenario.step_count} steps of "
           f"{scenario.step_ns * 1e-6:g} ms ({wall_s:.2f} s wall, {sim_s / wall_s:.0f}x real time)")
+    print(f"engine        {result.engine}" + (" (compiled kernel, eco_sim.fast)"
+                                               if result.engine == "numba" else " (reference)"))
     print(f"distance      {distance_m:.1f} m, final speed {result.final('body.speed_m_s') * 3.6:.1f} km/h")
     print(f"fuel          {fuel_l:.4f} L, {l_per_100km(fuel_l, distance_m):.2f} L/100 km, "
           f"{mpg_us(fuel_l, distance_m):.1f} mpg (US)")
@@ -135,6 +139,9 @@ def main(argv=None) -> int:
     run.add_argument("--tyre", choices=("transient", "steady"),
                      help="tyre slip model (default: the vehicle's; steady = report eq 9)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--engine", choices=("python", "numba"), default="python",
+                     help="python: the reference step; numba: the compiled kernel (eco_sim.fast, "
+                          "the same numbers; falls back to python, saying why, when it cannot)")
     val = sub.add_parser("validate", help="run the report's §8 validation tests, write figures")
     val.add_argument("--out", required=True, help="output folder for PNG figures and summary.md")
     emap = sub.add_parser("engine-map", help="write the brake-torque map of an engine model (JSON)")

@@ -31,7 +31,10 @@ from eco_sim.models import clutch_transmission as _ct
 from eco_sim.models import controller as _ctl
 from eco_sim.models import tyre as _tyre
 
-JIT = dict(cache=True, nogil=True, error_model="python")
+JIT = dict(cache=True, nogil=True, error_model="python", inline="always")
+"""Small functions: written into their callers (numba IR inlining), as the Python step inlines."""
+CALLED = dict(cache=True, nogil=True, error_model="python")
+"""Large or rare ones (mode updates, handlers, the shift advice): called."""
 
 
 def _jit(func, **deps):
@@ -83,7 +86,7 @@ def bisect_right(P, start, n, v):
 
 
 # -- schedules (eco_sim.config.scenario.schedule_value): [n, linear, times_ns..., values...] ------
-@njit(**JIT)
+@njit(**CALLED)
 def schedule_value(P, s, t_ns):
     n = int(P[s])
     i = bisect_right(P, s + 2, n, t_ns) - 1
@@ -176,7 +179,7 @@ def controller_mode(P, b, t_s, u, m):
     return m
 
 
-@njit(**JIT)
+@njit(**CALLED)
 def controller_output(P, b, t_s, u, m):
     gear = float(round(u[1]))
     has, last_change = m[1], m[2]
@@ -211,7 +214,7 @@ def ecu_output(P, b, t_s, m):
     return (state, 1.0 if state == RUNNING else 0.0, 1.0 if m[1] != 0.0 else 0.0, extra)
 
 
-@njit(**JIT)
+@njit(**CALLED)
 def ecu_mode(P, b, t_s, u, m):
     """m = (state, fuel_cut, since_ns)."""
     if P[b] != 0.0:
@@ -313,7 +316,7 @@ def engine_motoring_torque(P, b, w):
     return t
 
 
-@njit(**JIT)
+@njit(**CALLED)
 def engine_output(P, b, u):
     if P[b] == 0.0:
         torque, fuel_g_s = map_lookup(P, b + 11, u[0], u[1])
@@ -359,7 +362,7 @@ def _acc_of(P, b, w):
     return P[b + 5] / w
 
 
-@njit(**JIT)
+@njit(**CALLED)
 def recommend_gear(P, b, wheel_speed, power_w):
     if abs(wheel_speed) < 0.5:
         return 1.0
@@ -414,7 +417,7 @@ def recommend_gear(P, b, wheel_speed, power_w):
     return float(best) if best >= 0 else float(first_in)
 
 
-@njit(**JIT)
+@njit(**CALLED)
 def shift_indicator_mode(P, b, t_s, u, m):
     t = time_ns(t_s)
     if t - m[1] < UPDATE_PERIOD_NS:
@@ -496,7 +499,7 @@ def dt_slip_direction(P, b, x, u, gear, held, wheel_sign):
     return sign(dt_exerted(P, b, x, u, gear, held, wheel_sign))
 
 
-@njit(**JIT)
+@njit(**CALLED)
 def dt_mode(P, b, t_s, x, u, m):
     locked, gear, held, slip_sign, wheel_sign = m
     gi = float(round(u[3]))
@@ -552,7 +555,7 @@ def dt_active(P, b, j, m):
     return m[2] == 0.0 and m[4] != 0.0
 
 
-@njit(**JIT)
+@njit(**CALLED)
 def dt_handler(P, b, j, t_s, x, u, m):
     locked, gear, held, slip_sign, wheel_sign = m
     if j == 0:

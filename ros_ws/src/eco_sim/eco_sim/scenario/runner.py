@@ -65,6 +65,7 @@ class RunResult:
     times_ns: list[int] = field(default_factory=list)
     rows: list[tuple[float, ...]] = field(default_factory=list)
     events: list[EventRecord] = field(default_factory=list)
+    engine: str = "python"          # the simulator engine that ran it (Simulator.engine)
 
     def column(self, signal: str) -> list[float]:
         j = self.signal_names.index(signal)
@@ -97,10 +98,13 @@ class RunResult:
 
 def run_scenario(scenario: Scenario, *, tyre_model: str | None = None,
                  progress: Callable[[int, int], None] | None = None,
-                 chunk_steps: int = 1000) -> RunResult:
-    """Run ``scenario`` to its end; ``progress(step, total)`` is called every ``chunk_steps``."""
-    sim, ctx = build_simulation(scenario, tyre_model=tyre_model)
-    return run(sim, ctx, scenario.step_count, scenario.output_decimation, progress, chunk_steps)
+                 chunk_steps: int = 1000, engine: str = "python") -> RunResult:
+    """Run ``scenario`` to its end; ``progress(step, total)`` is called every ``chunk_steps``.
+    ``engine``: ``"python"`` or ``"numba"`` (the result's ``engine`` says which one ran)."""
+    sim, ctx = build_simulation(scenario, tyre_model=tyre_model, engine=engine)
+    result = run(sim, ctx, scenario.step_count, scenario.output_decimation, progress, chunk_steps)
+    result.engine = sim.engine
+    return result
 
 
 def run(sim: Simulator, ctx: Context, n_steps: int, decimation: int = 1,
