@@ -19,7 +19,9 @@ variants' order:
 ``error``          why the variant did not run ('' when it ran)
 =================  ===============================================================================
 
-Each variant runs the reference Python path alone, so a row depends only on its variant: the table
+Each variant runs alone (on the reference Python path, or with ``engine="numba"`` in the compiled
+kernel of :mod:`eco_sim.fast`, follower included: the same numbers), so a row depends only on its
+variant: the table
 is the same, bit for bit, whether it ran in this process (``workers=None``) or on a Dask cluster of
 any size (:mod:`eco_sim.batch.cluster`, the cluster ``eco-grade`` uses). ``eco-sim sweep FILE``
 (:mod:`eco_sim.batch.sweep`) drives it from a YAML grid and writes CSV and a figure.
@@ -141,8 +143,10 @@ def load_variant_scenario(v: Variant):
     return overrides, load_scenario(v.scenario, overrides)
 
 
-def run_variant(v: Variant) -> dict:
-    """Run one variant on the reference Python path: its row (``RESULT_COLUMNS``, ``wall_s``)."""
+def run_variant(v: Variant, engine: str = "python") -> dict:
+    """Run one variant: its row (``RESULT_COLUMNS``, ``wall_s``, ``engine``). ``engine``:
+    ``"python"``, the reference path, or ``"numba"``, the compiled kernel (:mod:`eco_sim.fast`;
+    a cycle variant runs follower and vehicle in one kernel call): the same row, bit for bit."""
     from eco_sim.fuel_economy import l_per_100km
     t0 = time.perf_counter()
     row: dict[str, Any] = {"case": v.case, **dict(v.params)}
@@ -159,17 +163,23 @@ def run_variant(v: Variant) -> dict:
             # the scenario lasts as long as the cycle (as eco_driver.headless.cycle_scenario does)
             scenario = load_scenario(v.scenario, [f"duration_s={cycle.duration_s!r}", *overrides])
             gains = load_gains(v.follower, v.follower_overrides)
-            r = follow_cycle(scenario, cycle, gains)
-            fuel, distance = r.fuel_l, r.distance_m - scenario.initial.position_m
-            rms, worst = r.trace_error.rms_m_s, r.trace_error.max_abs_m_s
-            steps = round(r.duration_s * 1e9) // scenario.step_ns
+            if engine == "numba":
+                from eco_sim.fast.batch import follow_cycle_compiled
+                c = follow_cycle_compiled(scenario, cycle, gains)
+                fuel, distance = c.fuel_l, c.distance_m - scenario.initial.position_m
+                rms, worst, steps = c.trace_rms_m_s, c.trace_max_m_s, c.steps
+            else:
+                r = follow_cycle(scenario, cycle, gains)
+                fuel, distance = r.fuel_l, r.distance_m - scenario.initial.position_m
+                rms, worst = r.trace_error.rms_m_s, r.trace_error.max_abs_m_s
+                steps = round(r.duration_s * 1e9) // scenario.step_ns
             sim_s = steps * scenario.step_ns / 1e9
         else:
             from eco_sim.config.scenario import load_scenario
             from eco_sim.scenario.runner import build_simulation
             if v.duration_s is not None and v.duration_s < scenario.duration_s:
                 scenario = load_scenario(v.scenario, [*overrides, f"duration_s={v.duration_s!r}"])
-            sim, ctx = build_simulation(scenario)
+            sim, ctx = build_simulation(scenario, engine=engine)
             x0 = ctx.get("body.position_m")
             sim.advance(ctx, scenario.step_count)
             fuel = ctx.get("fuel.fuel_used_l")
@@ -183,26 +193,31 @@ def run_variant(v: Variant) -> dict:
     except (EcoSimError, ValueError, OSError) as e:   # one bad variant must not stop the batch
         row.update({c: nan for c in RESULT_COLUMNS[:-2]}, steps=0, error=f"{type(e).__name__}: {e}")
     row["wall_s"] = time.perf_counter() - t0
+    row["engine"] = engine
     return row
 
 
 def run_batch(variants: Iterable[Variant], *, workers: int | None = None,
               scheduler: str | None = None, client=None,
-              progress: Callable[[int, int, dict], None] | None = None) -> list[dict]:
+              progress: Callable[[int, int, dict], None] | None = None,
+              engine: str = "python") -> list[dict]:
     """Run ``variants``; their rows in the same order.
 
     ``workers=None``, no ``scheduler`` and no ``client``: one after the other in this process.
     Otherwise as Dask tasks on a ``LocalCluster`` of ``workers`` processes on 127.0.0.1, on the
     running cluster at ``scheduler`` (``tcp://HOST:8786``), or through an open Dask ``client``
     (left open: several batches on one cluster). ``progress(done, total, row)`` is called as each
-    variant finishes.
+    variant finishes. ``engine``: :func:`run_variant`'s (``"numba"``: the compiled kernel, the
+    same table).
     """
+    if engine not in ("python", "numba"):
+        raise ValueError(f"engine must be 'python' or 'numba', got {engine!r}")
     variants = list(variants)
     n = len(variants)
     rows: list[dict | None] = [None] * n
     if workers is None and scheduler is None and client is None:
         for i, v in enumerate(variants):
-            rows[i] = run_variant(v)
+            rows[i] = run_variant(v, engine)
             if progress is not None:
                 progress(i + 1, n, rows[i])
         return rows
@@ -215,7 +230,7 @@ def run_batch(variants: Iterable[Variant], *, workers: int | None = None,
         client, cluster = start_client(workers or 1, scheduler)
     try:
         batch = uuid.uuid4().hex[:8]       # keys of their own on a shared scheduler
-        futures = [client.submit(run_variant, v, key=f"variant-{batch}-{i}", pure=False)
+        futures = [client.submit(run_variant, v, engine, key=f"variant-{batch}-{i}", pure=False)
                    for i, v in enumerate(variants)]
         index = {f.key: i for i, f in enumerate(futures)}
         for done, fut in enumerate(as_completed(futures), 1):
