@@ -4,6 +4,7 @@
 
     eco-sim sweep config/sweeps/gearset_udds_hwfet.yaml [-o OUT/] [--workers N]
                   [--scheduler tcp://HOST:8786] [--serial] [--duration S] [--quiet]
+                  [--engine python|numba]
 
 The file (schema :class:`SweepSpec`, validated on load: a bad key, path or value names the file,
 the field, the value and what was expected) gives the cases (``cycles`` followed by the cycle
@@ -14,7 +15,8 @@ overrides and the ``grid``; every combination of the grid's values runs for each
 workers) and ``fuel.png`` (fuel per distance against the grid's first key, a line per value of
 the second, a panel per case). Runs on a Dask ``LocalCluster`` of ``--workers`` processes on
 127.0.0.1 (default: one per core) or on ``--scheduler``; ``--serial`` runs in this process.
-Progress: a bar on a terminal, a line per finished variant elsewhere (a log), none with ``--quiet``.
+``--engine numba`` runs each variant in the compiled kernel (:mod:`eco_sim.fast`, the cycle
+follower included): the same CSV, bit for bit, in a fraction of the time. Progress: a bar on a terminal, a line per finished variant elsewhere (a log), none with ``--quiet``.
 Exit status 0 when every variant ran, 1 when some failed (their ``error`` column says why), 2 on a
 usage or configuration error; Ctrl-C and SIGTERM stop the cluster and exit 0.
 """
@@ -220,6 +222,8 @@ def main(argv=None) -> int:
     p.add_argument("--duration", type=float, metavar="S", help="first S seconds of each case only")
     p.add_argument("--quiet", action="store_true",
                    help="no progress (bar on a terminal, else a line per variant)")
+    p.add_argument("--engine", choices=("python", "numba"), default="python",
+                   help="python: the reference step; numba: the compiled kernel (the same CSV)")
     args = p.parse_args(argv)
     if args.workers < 1:
         print(f"eco-sim sweep: --workers {args.workers}: expected at least 1", file=sys.stderr)
@@ -238,15 +242,16 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     where = ("this process" if args.serial else args.scheduler
              or f"a local cluster of {args.workers} worker(s) on 127.0.0.1")
-    print(f"eco-sim sweep: {len(variants)} variant(s) of '{spec.name or args.file}' on {where}",
-          flush=True)
+    print(f"eco-sim sweep: {len(variants)} variant(s) of '{spec.name or args.file}' on {where}, "
+          f"engine {args.engine}", flush=True)
     import signal
     signal.signal(signal.SIGTERM, signal.default_int_handler)
     bar, progress = _progress(len(variants), sys.stderr.isatty(), args.quiet)
     t0 = time.perf_counter()
     try:
         kw = dict(workers=None if args.serial else args.workers,
-                  scheduler=None if args.serial else args.scheduler, progress=progress)
+                  scheduler=None if args.serial else args.scheduler, progress=progress,
+                  engine=args.engine)
         if bar is not None:
             with bar:
                 rows = run_batch(variants, **kw)
