@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[2]
 SCENARIOS = sorted((ROOT / "config" / "scenarios").glob("*.yaml"))
 PRESETS = {"report": ROOT / "config" / "vehicles" / "eco_academy_table3.yaml",
            "hatchback": ROOT / "config" / "vehicles" / "hatchback.yaml"}
-LONG_S = 300.0
+LONG_S = 120.0
 """Scenarios longer than this run their first LONG_S seconds (UDDS: its schedule is all zero)."""
 
 

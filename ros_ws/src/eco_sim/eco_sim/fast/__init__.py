@@ -10,8 +10,9 @@ A diagram with a block the kernel does not cover runs on the Python path instead
 (:class:`FastPathUnavailable` names the block; the simulator warns once and records
 ``engine == "python"``).
 
-numba's on-disk cache lives in ``NUMBA_CACHE_DIR`` (default ``<repository>/.cache/numba``): the
-first process compiles each diagram shape once (a few seconds), later ones load it.
+numba's on-disk cache lives in ``NUMBA_CACHE_DIR`` (default
+``<repository>/.cache/numba/<fingerprint of the sources>``, :func:`fingerprint`): the first process
+compiles each diagram shape once (about 20 s), later ones load it (under a second).
 """
 
 from __future__ import annotations
@@ -19,12 +20,33 @@ from __future__ import annotations
 import os
 
 
+def fingerprint() -> str:
+    """A hash of every source file the compiled code is made from (this package and the models)
+    and of numba's version. numba's cache checks a cached function against its own file only, not
+    against the functions it calls and writes in, so the cache lives in a folder of this
+    fingerprint: a change to a model or to the kernel's code compiles afresh (never a stale
+    kernel)."""
+    import hashlib
+    from importlib import metadata
+    from pathlib import Path
+    here = Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for path in sorted(list(here.glob("*.py")) + list((here.parent / "models").glob("*.py"))):
+        h.update(path.name.encode() + b"\0" + path.read_bytes())
+    try:
+        h.update(metadata.version("numba").encode())
+    except metadata.PackageNotFoundError:
+        pass
+    return h.hexdigest()[:16]
+
+
 def numba_cache_dir() -> str:
-    """Where numba caches compiled kernels (``NUMBA_CACHE_DIR``; set before numba is imported)."""
+    """Where numba caches compiled kernels: ``NUMBA_CACHE_DIR`` if set, else
+    ``<repository>/.cache/numba/<fingerprint>`` (set before numba is imported)."""
     d = os.environ.get("NUMBA_CACHE_DIR")
     if not d:
         from eco_sim.executor.run_config import repo_root
-        d = str(repo_root() / ".cache" / "numba")
+        d = str(repo_root() / ".cache" / "numba" / fingerprint())
         os.environ["NUMBA_CACHE_DIR"] = d
     return d
 

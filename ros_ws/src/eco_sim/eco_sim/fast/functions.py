@@ -179,7 +179,7 @@ def controller_mode(P, b, t_s, u, m):
     return m
 
 
-@njit(**CALLED)
+@njit(**JIT)
 def controller_output(P, b, t_s, u, m):
     gear = float(round(u[1]))
     has, last_change = m[1], m[2]
@@ -214,7 +214,7 @@ def ecu_output(P, b, t_s, m):
     return (state, 1.0 if state == RUNNING else 0.0, 1.0 if m[1] != 0.0 else 0.0, extra)
 
 
-@njit(**CALLED)
+@njit(**JIT)
 def ecu_mode(P, b, t_s, u, m):
     """m = (state, fuel_cut, since_ns)."""
     if P[b] != 0.0:
@@ -316,7 +316,7 @@ def engine_motoring_torque(P, b, w):
     return t
 
 
-@njit(**CALLED)
+@njit(**JIT)
 def engine_output(P, b, u):
     if P[b] == 0.0:
         torque, fuel_g_s = map_lookup(P, b + 11, u[0], u[1])
@@ -499,7 +499,7 @@ def dt_slip_direction(P, b, x, u, gear, held, wheel_sign):
     return sign(dt_exerted(P, b, x, u, gear, held, wheel_sign))
 
 
-@njit(**CALLED)
+@njit(**JIT)
 def dt_mode(P, b, t_s, x, u, m):
     locked, gear, held, slip_sign, wheel_sign = m
     gi = float(round(u[3]))
@@ -605,6 +605,17 @@ def tyre_output(P, b, t_s, u, m):
     lim = P[b + 11]
     f = lim if f > lim else (-lim if f < -lim else f)
     return (f, P[b] * f, k)
+
+
+@njit(**JIT)
+def tyre_output_fd(P, b, t_s, u, m):
+    """tyre_output and the advanced F_d: the mode the next step start stores is then
+    (k, F_d, 1, t) of these very values (its update at t with the same inputs and mode)."""
+    k, f_d = tyre_advanced(P, b, t_s, u, m)
+    f = magic_formula(k, P[b + 6], P[b + 7], P[b + 8], P[b + 9], P[b + 10]) + f_d
+    lim = P[b + 11]
+    f = lim if f > lim else (-lim if f < -lim else f)
+    return (f, P[b] * f, k, f_d)
 
 
 # P: r, threshold, F_z, B, C, D, E

@@ -60,6 +60,11 @@ class Spec:
     handler: str | None = None
     n_mode: int = 0
     source_state: int = 0      # floats of a source's state (its outputs read them)
+    output_with_mode: str | None = None
+    """A feedthrough block whose mode update at t is its output's computation at t (the
+    transient tyre advances (k, F_d) in both): this function returns the outputs and the rest of
+    the mode, so the step start reuses what the outputs just computed, with the same inputs,
+    mode and time, instead of computing it again (the same values)."""
 
 
 def _f(v) -> float:
@@ -213,7 +218,7 @@ SPECS: dict[type, Spec] = {
                                   witness="dt_witness", active="dt_active", handler="dt_handler",
                                   n_mode=5),
     TransientSlipTyreBlock: Spec(output="tyre_output", output_args=("t", "u", "m"),
-                                 mode="tyre_mode", n_mode=4),
+                                 mode="tyre_mode", n_mode=4, output_with_mode="tyre_output_fd"),
     SteadySlipTyreBlock: Spec(output="steady_tyre_output", output_args=("u",)),
     VehicleDynamicsBlock: Spec(output="body_output", output_args=("x",), mode="body_mode",
                                mode_returns_x=True, derivatives="body_derivatives",
