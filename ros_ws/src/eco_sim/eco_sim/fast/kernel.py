@@ -156,37 +156,45 @@ def generate_source(diagram) -> str:
                   "        if remaining <= 0:", "            return x, m, nev, 0",
                   "    return x, m, nev, 2", "", ""]
 
-    # the outputs after a sub-step (and their order): reference _generate_source
-    outputs = []
-    for w in diagram.dynamic_wirings:
-        b, k = w.block, w.index
-        spec = spec_of(b)
-        if not b.direct_feedthrough and w.outputs:
+    def gen_outputs(live):
+        # the outputs after a sub-step (and their order): reference _generate_source
+        outputs = []
+        for w in diagram.dynamic_wirings:
+            b, k = w.block, w.index
+            if k not in live:
+                continue
+            spec = spec_of(b)
+            if not b.direct_feedthrough and w.outputs:
+                outputs.append(f"{_tuple(f's{i}' for i in w.outputs)[1:-1]} = "
+                               f"{spec.output}({args_of(spec, k, 't_s', 'None', f'x{k}', f'm{k}')})")
+        for w in diagram.source_wirings:
+            b, k = w.block, w.index
+            if k not in live:
+                continue
+            spec = spec_of(b)
+            if spec.source_state:
+                for j, i in enumerate(w.outputs):
+                    outputs.append(f"s{i} = Q[{q_at[k] + j}]")
+            elif w.outputs:
+                outputs.append(f"{_tuple(f's{i}' for i in w.outputs)[1:-1]} = "
+                               f"{spec.output}({args_of(spec, k, 't_s', '()', '()', '()')})")
+        for w in diagram.sorted_wirings:
+            b, k = w.block, w.index
+            if k not in live:
+                continue
+            spec = spec_of(b)
+            if not w.outputs:
+                continue
+            x = f"x{k}" if isinstance(b, DynamicBlock) else "()"
+            m = f"m{k}" if isinstance(b, DynamicBlock) else "()"
+            if spec.output_with_mode:
+                outputs.append(f"{_tuple(f's{i}' for i in w.outputs)[1:-1]} om{k} = "
+                               f"{spec.output_with_mode}({args_of(spec, k, 't_s', u_of(w), x, m)})")
+                outputs.append(f"ov{k} = True")
+                continue
             outputs.append(f"{_tuple(f's{i}' for i in w.outputs)[1:-1]} = "
-                           f"{spec.output}({args_of(spec, k, 't_s', 'None', f'x{k}', f'm{k}')})")
-    for w in diagram.source_wirings:
-        b, k = w.block, w.index
-        spec = spec_of(b)
-        if spec.source_state:
-            for j, i in enumerate(w.outputs):
-                outputs.append(f"s{i} = Q[{q_at[k] + j}]")
-        elif w.outputs:
-            outputs.append(f"{_tuple(f's{i}' for i in w.outputs)[1:-1]} = "
-                           f"{spec.output}({args_of(spec, k, 't_s', '()', '()', '()')})")
-    for w in diagram.sorted_wirings:
-        b, k = w.block, w.index
-        spec = spec_of(b)
-        if not w.outputs:
-            continue
-        x = f"x{k}" if isinstance(b, DynamicBlock) else "()"
-        m = f"m{k}" if isinstance(b, DynamicBlock) else "()"
-        if spec.output_with_mode:
-            outputs.append(f"{_tuple(f's{i}' for i in w.outputs)[1:-1]} om{k} = "
-                           f"{spec.output_with_mode}({args_of(spec, k, 't_s', u_of(w), x, m)})")
-            outputs.append(f"ov{k} = True")
-            continue
-        outputs.append(f"{_tuple(f's{i}' for i in w.outputs)[1:-1]} = "
-                       f"{spec.output}({args_of(spec, k, 't_s', u_of(w), x, m)})")
+                           f"{spec.output}({args_of(spec, k, 't_s', u_of(w), x, m)})")
+        return outputs
 
     # the kernel
     dyn = [(w, spec) for w, spec in blocks if isinstance(w.block, DynamicBlock)]
@@ -215,65 +223,73 @@ def generate_source(diagram) -> str:
             body += [f"    M[{m_at[k] + i}] = m{k}[{i}]" for i in range(spec.n_mode)]
         return body + ["    return done, t_ns, nev, status", "", ""]
 
-    sub = ["t0 = t_ns", "t0_s = t0 * 1e-9", "t1_s = (t0 + h_ns) * 1e-9"]
-    sub += [f"u{w.index} = {u_of(w)}" for w, _ in dyn]
-    finite = []
-    for w, spec in dyn:
-        b, k = w.block, w.index
-        n = len(b.state_names)
-        sub += [f"# {b.name}: {type(b).__name__}", f"x = x{k}", f"m = m{k}"]
-        if type(b).update_mode is not DynamicBlock.update_mode:
-            if spec.mode_returns_x:
-                sub.append(f"m, x = {spec.mode}(P, o{k}, t0_s, x, u{k}, m)")
-            elif spec.output_with_mode:
-                # the outputs at t0 computed this mode update already (same inputs, mode, time)
-                k_sig = w.outputs[-1]
-                sub += [f"if ov{k}:", f"    m = (s{k_sig}, om{k}, 1.0, t0_s)", "else:",
-                        f"    m = {spec.mode}(P, o{k}, t0_s, u{k}, m)"]
-            else:
-                sub.append(f"m = {spec.mode}(P, o{k}, t0_s, u{k}, m)")
-        if n:
-            xs = ", ".join(f"x_{i}" for i in range(n)) + ","
-            f = spec.derivatives
-            sub.append(f"{xs} = x")
-            sub.append(f"{', '.join(f'a{i}' for i in range(n))}, = {f}(P, o{k}, t0_s, x, u{k}, m)")
-            if b.derivatives_from_input_only:
-                new = [f"xn{k}_{i} = x_{i} + H_SIXTH * (a{i} + 2.0 * a{i} + 2.0 * a{i} + a{i})"
-                       for i in range(n)]
-            else:
-                for stage, prev, t, hh in (("b", "a", "t0_s + H_HALF", "H_HALF"),
-                                           ("c", "b", "t0_s + H_HALF", "H_HALF"),
-                                           ("d", "c", "t0_s + H_S", "H_S")):
-                    xin = _tuple(f"x_{i} + {hh} * {prev}{i}" for i in range(n))
-                    sub.append(f"{', '.join(f'{stage}{i}' for i in range(n))}, = "
-                               f"{f}(P, o{k}, {t}, {xin}, u{k}, m)")
-                new = [f"xn{k}_{i} = x_{i} + H_SIXTH * (a{i} + 2.0 * b{i} + 2.0 * c{i} + d{i})"
-                       for i in range(n)]
-            sub += new + [f"xn = {_tuple(f'xn{k}_{i}' for i in range(n))}"]
-        else:
-            sub.append("xn = x")
-        if b.witnesses:
-            sub.append("event = False")
-            for j, wit in enumerate(b.witnesses):
-                d = _DIRECTIONS[wit.direction]
-                guard = "if" if j == 0 else "if not event and"
-                sub += [f"{guard} {spec.active}(P, o{k}, {j}, m):",
-                        f"    g0 = {spec.witness}(P, o{k}, {j}, t0_s, x, u{k}, m)",
-                        f"    g1 = {spec.witness}(P, o{k}, {j}, t1_s, xn, u{k}, m)",
-                        f"    event = crosses(g0, g1, {d})"]
-            sub += ["if event:",
-                    f"    xn, m, nev, st = events_{k}(P, o{k}, t0, h_ns, x, u{k}, m, E, nev, tol)",
-                    "    if st != 0:", "        status = 2"]
+    def gen_sub(live):
+        sub = ["t0 = t_ns", "t0_s = t0 * 1e-9", "t1_s = (t0 + h_ns) * 1e-9"]
+        sub += [f"u{w.index} = {u_of(w)}" for w, _ in dyn if w.index in live]
+        finite = []
+        for w, spec in dyn:
+            b, k = w.block, w.index
+            if k not in live:
+                continue
+            n = len(b.state_names)
+            sub += [f"# {b.name}: {type(b).__name__}", f"x = x{k}", f"m = m{k}"]
+            if type(b).update_mode is not DynamicBlock.update_mode:
+                if spec.mode_returns_x:
+                    sub.append(f"m, x = {spec.mode}(P, o{k}, t0_s, x, u{k}, m)")
+                elif spec.output_with_mode:
+                    # the outputs at t0 computed this mode update already (same inputs, mode, time)
+                    k_sig = w.outputs[-1]
+                    sub += [f"if ov{k}:", f"    m = (s{k_sig}, om{k}, 1.0, t0_s)", "else:",
+                            f"    m = {spec.mode}(P, o{k}, t0_s, u{k}, m)"]
+                else:
+                    sub.append(f"m = {spec.mode}(P, o{k}, t0_s, u{k}, m)")
             if n:
-                sub.append("    " + ", ".join(f"xn{k}_{i}" for i in range(n)) + ", = xn")
-        sub += [f"x{k} = xn", f"m{k} = m"]
-        finite += [f"xn{k}_{i}" for i in range(n)]
-    if finite:
-        sub += [f"if not math.isfinite({' + '.join(finite)}):",
-                "    for v in " + _tuple(finite) + ":",
-                "        if not math.isfinite(v):", "            status = 1"]
-    sub += ["if status != 0:", "    t_ns = t0 + h_ns", "    break",
-            "t_ns = t0 + h_ns", "t_s = t1_s"] + outputs
+                xs = ", ".join(f"x_{i}" for i in range(n)) + ","
+                f = spec.derivatives
+                sub.append(f"{xs} = x")
+                sub.append(f"{', '.join(f'a{i}' for i in range(n))}, = {f}(P, o{k}, t0_s, x, u{k}, m)")
+                if b.derivatives_from_input_only:
+                    new = [f"xn{k}_{i} = x_{i} + H_SIXTH * (a{i} + 2.0 * a{i} + 2.0 * a{i} + a{i})"
+                           for i in range(n)]
+                else:
+                    for stage, prev, t, hh in (("b", "a", "t0_s + H_HALF", "H_HALF"),
+                                               ("c", "b", "t0_s + H_HALF", "H_HALF"),
+                                               ("d", "c", "t0_s + H_S", "H_S")):
+                        xin = _tuple(f"x_{i} + {hh} * {prev}{i}" for i in range(n))
+                        sub.append(f"{', '.join(f'{stage}{i}' for i in range(n))}, = "
+                                   f"{f}(P, o{k}, {t}, {xin}, u{k}, m)")
+                    new = [f"xn{k}_{i} = x_{i} + H_SIXTH * (a{i} + 2.0 * b{i} + 2.0 * c{i} + d{i})"
+                           for i in range(n)]
+                sub += new + [f"xn = {_tuple(f'xn{k}_{i}' for i in range(n))}"]
+            else:
+                sub.append("xn = x")
+            if b.witnesses:
+                sub.append("event = False")
+                for j, wit in enumerate(b.witnesses):
+                    d = _DIRECTIONS[wit.direction]
+                    guard = "if" if j == 0 else "if not event and"
+                    sub += [f"{guard} {spec.active}(P, o{k}, {j}, m):",
+                            f"    g0 = {spec.witness}(P, o{k}, {j}, t0_s, x, u{k}, m)",
+                            f"    g1 = {spec.witness}(P, o{k}, {j}, t1_s, xn, u{k}, m)",
+                            f"    event = crosses(g0, g1, {d})"]
+                sub += ["if event:",
+                        f"    xn, m, nev, st = events_{k}(P, o{k}, t0, h_ns, x, u{k}, m, E, nev, tol)",
+                        "    if st != 0:", "        status = 2"]
+                if n:
+                    sub.append("    " + ", ".join(f"xn{k}_{i}" for i in range(n)) + ", = xn")
+            sub += [f"x{k} = xn", f"m{k} = m"]
+            finite += [f"xn{k}_{i}" for i in range(n)]
+        if finite:
+            sub += [f"if not math.isfinite({' + '.join(finite)}):",
+                    "    for v in " + _tuple(finite) + ":",
+                    "        if not math.isfinite(v):", "            status = 1"]
+        sub += ["if status != 0:", "    t_ns = t0 + h_ns", "    break",
+                "t_ns = t0 + h_ns", "t_s = t1_s"] + gen_outputs(live)
+        return sub
+
+    every = {w.index for w, _ in blocks}
+    outputs = gen_outputs(every)
+    sub = gen_sub(every)
 
     body = prologue("kernel")
     body += ["    for _step in range(n_steps):", "        for _sub in range(substeps):"]
@@ -292,6 +308,20 @@ def generate_source(diagram) -> str:
         i_v = names.index("body.speed_m_s")
         i_e = names.index("drivetrain.engine_speed_rad_s")
         q = q_at[driver.index]
+        # only the blocks the drive's result depends on: fuel, position, the speeds the follower
+        # reads, and what feeds them (a display or the shift advice changes none of them)
+        writer = {i: w.index for w, _ in blocks for i in w.outputs}
+        wiring = {w.index: w for w, _ in blocks}
+        need = [names.index(n) for n in ("fuel.fuel_used_l", "body.position_m")] + [i_v, i_e]
+        live = set()
+        while need:
+            i = need.pop()
+            k = writer.get(i)
+            if k is not None and k not in live:
+                live.add(k)
+                need += list(wiring[k].inputs)
+        outputs = gen_outputs(live)
+        sub = gen_sub(live)
         body += prologue("follow", ", F, FS, period")
         body += ["    " + line for line in outputs]          # create_context's outputs
         body += ["    while done < n_steps:",
