@@ -70,7 +70,8 @@ def single(repeat: int) -> dict:
           f"target 12 000: ratio {out['numba'][0] / TARGET_RTF:.2f}")
     print(f"  numba / Python      {ratio:10.1f}x wall  ({out['numba'][1] / out['python'][1]:.1f}x per "
           f"CPU s); target 300: ratio {ratio / TARGET_RATIO:.2f}")
-    print(f"  kernel first call in this process (disk cache warm): {out['first_call_s']:.2f} s")
+    print(f"  kernel first call in this process: {out['first_call_s']:.2f} s (a compile when numba's "
+          "disk cache has no kernel for these sources yet, else a load)")
     out["ratio"] = ratio
     return out
 
@@ -151,7 +152,8 @@ def main(argv=None) -> dict:
     result = {"single": single(args.repeat), "batch": batch(args.batch, args.sweep, args.workers)}
     if args.cold:
         cold()
-    print(f"  peak memory of this process: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
+    print(f"  peak memory of this process: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB "
+          "(a compile in the process takes several hundred MiB of LLVM)")
     return result
 
 
