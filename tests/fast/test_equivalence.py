@@ -118,3 +118,17 @@ def test_unknown_engine_is_an_error():
     scenario = _scenario(ROOT / "config" / "scenarios" / "hold_on_slope.yaml", "report")
     with pytest.raises(ValueError, match="engine must be 'python' or 'numba', got 'gpu'"):
         build_simulation(scenario, engine="gpu")
+
+
+def test_the_report_steady_tyre_is_bit_identical_too():
+    scenario = _scenario(ROOT / "config" / "scenarios" / "road1_80kmh.yaml", "report")
+    runs = []
+    for engine in ("python", "numba"):
+        sim, ctx = build_simulation(scenario, tyre_model="steady", engine=engine)
+        assert sim.engine == engine and type(sim.diagram.block("tyre")).__name__ == "SteadySlipTyreBlock"
+        sim.advance(ctx, scenario.step_count)
+        runs.append(ctx)
+    ref, fast = runs
+    assert fast.states == ref.states and fast.modes == ref.modes and fast.events == ref.events
+    assert all(_same(a, b) for a, b in zip(ref.signals, fast.signals))
+    assert ref.get("body.position_m") > 1000.0      # 100 s coasting from 80 km/h

@@ -105,13 +105,11 @@ class FastRunner:
             left -= int(done)
             if status:
                 self._unpack(ctx)
-                if status == 1:
+                if status == 1:       # names the block whose state is not finite
                     self.sim._raise_non_finite(ctx, ctx.time_ns)
-                    continue_steps = False
-                else:
-                    continue_steps = False
-                raise SimulationError(
-                    f"more than {K.MAX_EVENTS_PER_SUBSTEP} events in one sub-step (chattering "
-                    "witness?)" if status == 2 else "state is not finite",
-                    time_ns=ctx.time_ns, block="?", state=None) if not continue_steps else None
+                    raise SimulationError("state is not finite", time_ns=ctx.time_ns,
+                                          block="(compiled kernel)", state=None)
+                raise SimulationError(f"more than {K.MAX_EVENTS_PER_SUBSTEP} events in one "
+                                      "sub-step (chattering witness?)", time_ns=ctx.time_ns,
+                                      block="(compiled kernel)", state=None)
         self._unpack(ctx)
