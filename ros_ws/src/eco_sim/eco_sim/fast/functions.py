@@ -294,18 +294,8 @@ def map_lookup(P, e, w, alpha):
 
 
 # -- engine (EngineBlock) -----------------------------------------------------------------------
-# P: featured, brake_map, idle_control, idle, inv_idle, gain, idle_max, acc_w, fade, starter,
+# P: featured, brake_map, idle_control, idle, inv_idle, gain, idle_max, (unused), fade, starter,
 #    idle_ff, then the map
-@njit(**JIT)
-def engine_accessory_torque(P, b, w):
-    if P[b + 7] == 0.0 or w <= 0.0:
-        return 0.0
-    fade = P[b + 8]
-    if w < fade:
-        return P[b + 7] / fade * (w / fade)
-    return P[b + 7] / w
-
-
 @njit(**JIT)
 def engine_motoring_torque(P, b, w):
     if P[b + 1] == 0.0:
@@ -320,12 +310,11 @@ def engine_motoring_torque(P, b, w):
 def engine_output(P, b, u):
     if P[b] == 0.0:
         torque, fuel_g_s = map_lookup(P, b + 11, u[0], u[1])
-        return (torque, fuel_g_s / 1000.0, u[1], 0.0, 0.0)
+        return (torque, fuel_g_s / 1000.0, u[1], 0.0)
     w, pedal, state = u[0], u[1], u[2]
     if state == RUNNING:
-        acc = engine_accessory_torque(P, b, w)
         if u[3] > 0.5:
-            return (engine_motoring_torque(P, b, w) - acc, 0.0, 0.0, 0.0, acc)
+            return (engine_motoring_torque(P, b, w), 0.0, 0.0, 0.0)
         alpha = pedal
         isc = 0.0
         if P[b + 2] != 0.0:
@@ -344,22 +333,17 @@ def engine_output(P, b, u):
                 alpha = a
                 isc = 1.0
         torque, fuel_g_s = map_lookup(P, b + 11, w, alpha)
-        return (torque - acc, fuel_g_s / 1000.0 + u[4], alpha, isc, 0.0 + acc)
+        return (torque, fuel_g_s / 1000.0 + u[4], alpha, isc)
     if state == CRANKING:
-        return (P[b + 9] + engine_motoring_torque(P, b, w), 0.0, 0.0, 0.0, 0.0)
-    return (engine_motoring_torque(P, b, w), 0.0, 0.0, 0.0, 0.0)
+        return (P[b + 9] + engine_motoring_torque(P, b, w), 0.0, 0.0, 0.0)
+    return (engine_motoring_torque(P, b, w), 0.0, 0.0, 0.0)
 
 
 # -- shift indicator (ShiftIndicatorBlock, recommend_gear) ---------------------------------------
-# P: shift_min, shift_max, indicated, b_e, has_acc, acc_w, fade, n, ratios..., then the map
+# P: shift_min, shift_max, indicated, b_e, has_acc, P_acc, ω_acc, n, ratios..., then the map
 @njit(**JIT)
 def _acc_of(P, b, w):
-    if P[b + 5] == 0.0 or w <= 0.0:
-        return 0.0
-    fade = P[b + 6]
-    if w < fade:
-        return P[b + 5] / fade * (w / fade)
-    return P[b + 5] / w
+    return accessory_torque_nm(w, P[b + 5], P[b + 6])
 
 
 @njit(**CALLED)
@@ -575,13 +559,38 @@ def dt_handler(P, b, j, t_s, x, u, m):
 
 
 # -- transient tyre (TransientSlipTyreBlock); mode m = (k, F_d, has_time, time_s) ----------------
-# P: r, sigma, tau, c_low, v_low, c_rest, F_z, B, C, D, E, force limit
+# P: r, sigma, tau, c_low, v_low, c_rest, F_z, B, C, D, E, force limit, has body, m g, m g C_RR
+@njit(**JIT)
+def inverse_magic_formula(force_n, normal_force_n, b, c, d, e):
+    """eco_sim.models.tyre.inverse_magic_formula for |F| < F_z D (the caller checks it)."""
+    y = force_n / (normal_force_n * d)
+    w = math.tan(math.asin(abs(y)) / c)
+    z = 0.0 if e >= 0.0 else w
+    for _ in range(100):
+        step = ((1.0 - e) * z + e * math.atan(z) - w) / ((1.0 - e) + e / (1.0 + z * z))
+        z -= step
+        if abs(step) <= 1e-15 * z:
+            break
+    return math.copysign(z / b, y)
+
+
+@njit(**CALLED)
+def tyre_static_hold(P, b, k, f_d, gradient):
+    fz = P[b + 6]
+    f = magic_formula(k, fz, P[b + 7], P[b + 8], P[b + 9], P[b + 10]) + f_d
+    grav = P[b + 13] * math.sin(gradient)
+    if abs(f - grav) <= P[b + 14] or abs(grav) >= P[b + 11]:
+        return k, f_d
+    return inverse_magic_formula(grav, fz, P[b + 7], P[b + 8], P[b + 9], P[b + 10]), 0.0
+
+
 @njit(**JIT)
 def tyre_advanced(P, b, t_s, u, m):
     if m[2] == 0.0:
         return m[0], m[1]
     dt = t_s - m[3]
-    omega, v = u
+    omega = u[0]
+    v = u[1]
     slip_speed = P[b] * omega - v
     k = relaxed_slip_ratio(m[0], slip_speed, v, P[b + 1], dt)
     if omega == 0.0:
@@ -589,6 +598,8 @@ def tyre_advanced(P, b, t_s, u, m):
     else:
         c = low_speed_damping_n_s_m(v, P[b + 3], P[b + 4])
     f_d = filtered_damping_force_n(m[1], c * slip_speed, P[b + 2], dt)
+    if omega == 0.0 and v == 0.0 and P[b + 12] != 0.0:
+        return tyre_static_hold(P, b, k, f_d, u[2])
     return k, f_d
 
 
@@ -669,6 +680,8 @@ def body_active(P, b, j, m):
 
 @njit(**JIT)
 def body_handler(P, b, j, t_s, x, u, m):
+    if u[0] * m[0] < 0.0:
+        return (0.0,), (x[0], 0.0)
     return (body_start_mode(P, b, u),), (x[0], 0.0)
 
 
@@ -707,7 +720,9 @@ def brake_output(P, b, u):
 
 @njit(**JIT)
 def accessory_output(P, b, u):
-    return (u[0] - accessory_torque_nm(u[1], P[b], P[b + 1]),)
+    if u[2] > 0.5:
+        return (u[0] - accessory_torque_nm(u[1], P[b], P[b + 1]),)
+    return (u[0] - 0.0,)
 
 
 @njit(**JIT)

@@ -133,8 +133,7 @@ def _ecu(b: EngineControlBlock, out: list) -> None:
 
 def _engine(b: EngineBlock, out: list) -> None:
     out += [float(b.featured), float(b.brake_map), float(b.idle_control), b.idle_rad_s, b.inv_idle,
-            b.idle_gain, b.idle_max, b.accessory_w, b.fade_rad_s, b.starter_nm,
-            float(b.idle_feedforward)]
+            b.idle_gain, b.idle_max, 0.0, b.fade_rad_s, b.starter_nm, float(b.idle_feedforward)]
     _engine_map(b.engine_map, out)
 
 
@@ -148,7 +147,11 @@ def _shift_indicator(b: ShiftIndicatorBlock, out: list) -> None:
         if not isinstance(owner, EngineBlock) or acc.__func__ is not EngineBlock.accessory_torque_nm:
             raise Unsupported(f"block '{b.name}': accessory torque function {acc!r} (only "
                               "EngineBlock.accessory_torque_nm is compiled)")
-        has, acc_w, fade = 1.0, owner.accessory_w, owner.fade_rad_s
+        a = owner.accessory
+        if a is None:
+            has, acc_w, fade = 0.0, 0.0, 1.0
+        else:
+            has, acc_w, fade = 1.0, float(a.power_w), float(a.full_power_speed_rad_s)
     out += [p.shift_min_speed_rad_s, p.shift_max_speed_rad_s, float(p.map_torque != "brake"),
             p.viscous_friction_nm_s_rad, has, acc_w, fade, float(len(b.ratios))] + list(b.ratios)
     _engine_map(b.engine_map, out)
@@ -164,6 +167,10 @@ def _tyre(b: TransientSlipTyreBlock, out: list) -> None:
     out += [b._r, b._sigma, b._tau, b._c_low, b._v_low, b._c_rest, b.normal_force_n,
             p.magic_formula_b, p.magic_formula_c, p.magic_formula_d, p.magic_formula_e,
             b.force_limit_n]
+    if b.body is None:
+        out += [0.0, 0.0, 0.0]
+    else:
+        out += [1.0, b._mg, b._rolling_n]
 
 
 def _steady_tyre(b: SteadySlipTyreBlock, out: list) -> None:
@@ -236,6 +243,9 @@ def spec_of(block) -> Spec:
     if spec is None:
         raise Unsupported(f"block '{block.name}' ({type(block).__module__}."
                           f"{type(block).__qualname__}) has no compiled form")
+    if type(block) is TransientSlipTyreBlock and block.body is None:
+        raise Unsupported(f"block '{block.name}': a transient tyre without the body's parameters "
+                          "(no gradient input for its static hold) has no compiled form")
     return spec
 
 
