@@ -6,8 +6,12 @@ the plot ``plot.png`` (``eco-bag plot``) and ``result.json``. The recorder start
 runs the scenario in real time with an external driver (the game's node is its only publisher of
 ``/driver/pedal_demand``) and waits until every recorded topic has its subscriber, so the bag holds
 the drive from step 0. ``record="game"`` records only :data:`GAME_TOPICS` (what scoring, the plot
-and verify need), which costs a classroom less. The drive ends at the finish line (the sim gets SIGINT, ends its run and
-waits until the recorder has everything) or at the level's time limit (the sim's duration).
+and verify need), which costs a classroom less. The sim ends the drive by itself, the way it ends
+any run: at the finish line (``sim --stop-at-position``: the first publication at or past it) or at
+the level's time limit (the sim's duration); it publishes its last state, waits until the recorder
+has acknowledged everything and writes its summary, and only then is the recorder stopped. No
+signal and no timing guess decide what the bag holds: its last state is the finish. Only an
+abandoned drive (the page closed, Esc, the server stopped) stops the sim with SIGINT.
 
 Scoring (:func:`score_bag`) reads the bag after ``eco-bag verify`` has re-simulated it: the samples of
 ``/vehicle/state`` and ``/dashboard`` of the same step go through :class:`~eco_driver.game.rules.DriveTracker`,
@@ -69,8 +73,9 @@ class DriveProcesses:
     """The recorder and the sim of one drive, in the player's DDS domain."""
 
     def __init__(self, folder: Path, env: dict, params_file: Path, realtime: float, publish_period_s: float,
-                 record: str = "all"):
+                 record: str = "all", finish_m: float | None = None):
         self.record = record
+        self.finish_m = finish_m
         self.folder = folder
         self.env = env
         self.params_file = params_file
@@ -95,11 +100,29 @@ class DriveProcesses:
             "sim", "--config", str(self.params_file), "--scenario", str(scenario), "--external-driver",
             "--realtime", f"{self.realtime:g}", "--publish-period", f"{self.publish_period_s:g}",
             *wait_for, "--summary", str(self.folder / "sim.json"),
+            *(("--stop-at-position", repr(float(self.finish_m))) if self.finish_m is not None else ()),
             stdout=open(self.folder / "sim.out", "w"), stderr=open(self.folder / "sim.log", "w"),
             env=self.env, start_new_session=True)
 
+    async def finish(self, timeout_s: float = 60.0) -> bool:
+        """The drive has ended in the sim (finish line or time limit): wait until the sim has
+        exited by itself (its last state acknowledged by the recorder, its summary written), then
+        stop the recorder. Whether the sim ended by itself with exit status 0 (else, after
+        ``timeout_s``, it was stopped like an abandoned drive)."""
+        ok = True
+        if self.sim is not None and self.sim.returncode is None:
+            try:
+                await asyncio.wait_for(self.sim.wait(), timeout_s)
+            except asyncio.TimeoutError:
+                ok = False
+                await stop_process(self.sim, signal.SIGINT, 20)
+        ok = ok and self.sim is not None and self.sim.returncode == 0
+        await stop_process(self.recorder, signal.SIGINT, 30)
+        return ok
+
     async def stop(self) -> None:
-        """Sim first (it ends its run and waits for the recorder's acknowledgements), recorder last."""
+        """An abandoned drive: SIGINT to the sim first (it ends its run and waits, briefly, for
+        the recorder's acknowledgements), the recorder last."""
         await stop_process(self.sim, signal.SIGINT, 20)
         await stop_process(self.recorder, signal.SIGINT, 30)
 

@@ -33,6 +33,10 @@ At start the sim publishes its run configuration once on ``/eco_sim/config`` (st
 YAML, transient local, depth 1: scenario files and overrides, params file, executor settings,
 package versions, git revision, sha256; :mod:`eco_sim.executor.run_config`), which ``eco-record``
 records and ``eco-bag verify`` re-simulates from.
+``--stop-at-position M``: end the run, as at its duration (last state published, subscribers'
+acknowledgements awaited, summary written), at the first publication where the vehicle's
+``body.position_m`` is at least M [m]: a game level's finish line (recorded in /eco_sim/config's
+executor settings as ``stop_at_position_m``).
 ``--wait-for TOPIC``: before step 0 wait up to 10 s (``--wait-for-timeout S``) for a subscriber on TOPIC (so a separate
 process, e.g. ``dashboard_summary``, sees the whole drive). ``--summary PATH``: write the final step, every signal and the counters as JSON; with ``--digest``
 also SHA-256 digests of every published message (the determinism tests use this).
@@ -172,6 +176,9 @@ def parse_args(argv):
                    help="before step 0, wait (up to 10 s) for a subscriber on TOPIC (repeatable)")
     p.add_argument("--wait-for-timeout", type=float, default=10.0, metavar="S",
                    help="the longest --wait-for waits, in wall seconds (default 10)")
+    p.add_argument("--stop-at-position", type=float, metavar="M",
+                   help="end the run (as at its duration) at the first publication where the "
+                        "vehicle's position is at least M metres (a finish line)")
     p.add_argument("--summary", metavar="PATH", help="write the final state as JSON")
     p.add_argument("--digest", action="store_true", help="digest every published message")
     p.add_argument("--digest-messages", action="store_true",
@@ -460,6 +467,8 @@ def build(args, scenario, external: bool, nodes: list, namespace: str = ""):
                                base_dir=os.path.dirname(os.path.abspath(args.config)),
                                external=external, digest=digest, topic_prefix=namespace,
                                initial=scenario.initial if scenario is not None else None)
+    if getattr(args, "stop_at_position", None) is not None:
+        ex.stop_at_position_m = float(args.stop_at_position)
     ex.run_config, ex.config_publisher = publish_run_config(node, args, settings, ex.mode_name(),
                                                             external, topic_prefix=namespace)
     node.get_logger().info(
@@ -482,9 +491,11 @@ def publish_run_config(node, args, settings, mode: str, external: bool, topic_pr
     from eco_sim.executor import run_config as rc
 
     import uuid
+    executor = rc.executor_settings(settings, mode, external)
+    if getattr(args, "stop_at_position", None) is not None:
+        executor["stop_at_position_m"] = float(args.stop_at_position)
     cfg = rc.sim_run_config(scenario_path=args.scenario, overrides=args.overrides,
-                            params_path=args.config,
-                            executor=rc.executor_settings(settings, mode, external))
+                            params_path=args.config, executor=executor)
     # Which run this is (not part of the configuration's sha256): two sims on one domain, or one
     # restarted, publish different ids, so a recorder can refuse to mix two sources.
     cfg["run_id"] = uuid.uuid4().hex

@@ -202,6 +202,9 @@ class DeterministicExecutor:
         self._pub_names: dict[bytes, str] = {}
         self._pub_names_at = -math.inf
         self.stop_requested = False     # set by a signal handler: the run ends cleanly
+        #: End the run at the first publication whose body.position_m is at least this [m]
+        #: (``sim --stop-at-position``: a game level's finish line); None: no such end.
+        self.stop_at_position_m: float | None = None
         self._next_graph_check = 0.0
         self._last_input_ns: int | None = None
         self._input_timed_out = False
@@ -916,6 +919,8 @@ class DeterministicExecutor:
                     self._done_budget("done")
             if k % pub_every == 0:
                 self.publish_all()
+                if self.stop_at_position_m is not None and self._at_stop_position():
+                    break       # an orderly end: the state published last is the one there
             if k % diag_every == 0:
                 self.publish_diagnostics()
             if self.rate_factor > 0.0 and not self.paused:
@@ -932,6 +937,14 @@ class DeterministicExecutor:
                                        else END_OF_RUN_ACK_TIMEOUT_S)
         for _ in range(3):
             self.spin(0.0)
+
+    def _at_stop_position(self) -> bool:
+        x = self.ctx.signals[self.diagram.signal_index("body.position_m")]
+        if x < self.stop_at_position_m:
+            return False
+        self.log.info(f"position {x:.2f} m at t = {self.ctx.time_ns / 1e9:.3f} s: at or past the "
+                      f"stop position {self.stop_at_position_m:g} m; ending the run")
+        return True
 
     def summary(self) -> dict:
         """Final state: step, time, every signal (repr), counters and the digest if any."""
