@@ -1,10 +1,14 @@
-"""Shared helpers of the game tests: start eco-game on a free port and wait for its URL."""
+"""Shared helpers of the game tests: start eco-game on a free port and wait for its URL; Debian's
+headless Chromium driven by selenium (absent: skipped with the reason, except under CI=true, where
+it is a failure: .ci/run installs it)."""
 
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -54,3 +58,48 @@ class GameServer:
                 self.proc.kill()
                 self.proc.wait()
         return self.proc.returncode
+
+
+CHROMIUM = shutil.which("chromium")
+CHROMEDRIVER = shutil.which("chromedriver")
+
+
+def browser_or_skip():
+    if CHROMIUM and CHROMEDRIVER:
+        return
+    why = "Debian's chromium and chromium-driver are not installed (apt-get install chromium chromium-driver)"
+    if os.environ.get("CI") == "true":
+        pytest.fail(why + ": CI must install them (.ci/run)")
+    pytest.skip(why)
+
+
+@pytest.fixture
+def browser(tmp_path):
+    browser_or_skip()
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+
+    opts = webdriver.ChromeOptions()
+    opts.binary_location = CHROMIUM
+    for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                 "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                 "--disable-dev-shm-usage", "--window-size=1280,1000",
+                 "--disable-background-timer-throttling", "--disable-renderer-backgrounding",
+                 f"--user-data-dir={tempfile.mkdtemp(dir=tmp_path)}"):
+        opts.add_argument(flag)
+    driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=opts)
+    driver.set_page_load_timeout(30)
+    try:
+        yield driver
+    finally:
+        driver.quit()
+
+
+def wait(fn, timeout_s, what):
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        v = fn()
+        if v:
+            return v
+        time.sleep(0.1)
+    raise AssertionError(f"timed out after {timeout_s} s waiting for {what}")

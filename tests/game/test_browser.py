@@ -8,7 +8,11 @@ driven by key presses only (w held, e to shift up), as a player would. The test 
 * the page got every publication (50 per sim second: ≥ 20 updates per sim second);
 * running the red light at 250 m (red for the first 30 s) is penalised;
 * the results screen appears with the verdict, the leaderboard entry too — with the player's name
-  shown as text, not markup — and the bag verifies again here (`eco-bag verify`).
+  shown as text, not markup — and the bag verifies again here (`eco-bag verify`);
+* the sim ended the drive by itself at the finish: the bag's last state is the finish, and holds
+  every state the page showed;
+* the next attempt shows both ghosts, each re-simulated from a bag: the player's best run and the
+  eco reference driver's drive, which the game recorded meanwhile.
 
 Chromium absent: skipped with the reason, except under CI=true, where it is a failure (.ci/run
 installs it).
@@ -19,52 +23,18 @@ import os
 import shutil
 import subprocess
 import sys
-import tempfile
 import time
 
 import pytest
 
-from .conftest import ROOT, GameServer, game_domain
+from .conftest import ROOT, GameServer, browser_or_skip, game_domain, wait
 
-CHROMIUM = shutil.which("chromium")
-CHROMEDRIVER = shutil.which("chromedriver")
 NAME = "<b>Ann</b> & co"
-
-
-def _browser_or_skip():
-    if CHROMIUM and CHROMEDRIVER:
-        return
-    why = "Debian's chromium and chromium-driver are not installed (apt-get install chromium chromium-driver)"
-    if os.environ.get("CI") == "true":
-        pytest.fail(why + ": CI must install them (.ci/run)")
-    pytest.skip(why)
-
-
-@pytest.fixture
-def browser(tmp_path):
-    _browser_or_skip()
-    from selenium import webdriver
-    from selenium.webdriver.chrome.service import Service
-
-    opts = webdriver.ChromeOptions()
-    opts.binary_location = CHROMIUM
-    for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                 "--disable-background-networking", "--disable-component-update", "--disable-sync",
-                 "--disable-dev-shm-usage", "--window-size=1280,1000",
-                 "--disable-background-timer-throttling", "--disable-renderer-backgrounding",
-                 f"--user-data-dir={tempfile.mkdtemp(dir=tmp_path)}"):
-        opts.add_argument(flag)
-    driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=opts)
-    driver.set_page_load_timeout(30)
-    try:
-        yield driver
-    finally:
-        driver.quit()
 
 
 @pytest.fixture
 def game(tmp_path):
-    _browser_or_skip()
+    browser_or_skip()
     # Twice real time: the drive takes half the wall time; every check is on the sim clock.
     server = GameServer(tmp_path, "--realtime", "2", domain=game_domain())
     try:
@@ -73,29 +43,19 @@ def game(tmp_path):
         assert server.stop() == 0, server.log_text()
 
 
-def _wait(fn, timeout_s, what):
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        v = fn()
-        if v:
-            return v
-        time.sleep(0.1)
-    raise AssertionError(f"timed out after {timeout_s} s waiting for {what}")
-
-
 def test_play_the_flat_level_in_chromium(browser, game, tmp_path):
     from selenium.webdriver.common.action_chains import ActionChains
     from selenium.webdriver.common.by import By
 
     browser.get(game.urls[0])
-    _wait(lambda: browser.execute_script("return window.eco && window.eco.hello !== null"), 20, "the hello")
+    wait(lambda: browser.execute_script("return window.eco && window.eco.hello !== null"), 20, "the hello")
     name = browser.find_element(By.ID, "name")
     name.clear()
     name.send_keys(NAME)
     browser.find_element(By.CSS_SELECTOR, "#levels button[data-level=flat]").click()
     assert "light at 250 m" in browser.find_element(By.ID, "lesson-text").text
     ActionChains(browser).send_keys("\ue007").perform()                      # Enter: start
-    _wait(lambda: browser.execute_script("return window.eco.phase") == "driving", 60, "the drive to start")
+    wait(lambda: browser.execute_script("return window.eco.phase") == "driving", 60, "the drive to start")
 
     ActionChains(browser).key_down("w").perform()                             # hold the throttle
 
@@ -121,7 +81,7 @@ def test_play_the_flat_level_in_chromium(browser, game, tmp_path):
     if os.environ.get("ECO_GAME_SCREENSHOT"):
         shutil.copy(tmp_path / "driving.png", os.environ["ECO_GAME_SCREENSHOT"])
 
-    results = _wait(lambda: browser.execute_script("return window.eco.results"), 120, "the results")
+    results = wait(lambda: browser.execute_script("return window.eco.results"), 120, "the results")
     assert not browser.find_element(By.ID, "results").get_attribute("class").count("hidden")
     assert results["finished"] and results["verdict"].startswith("identical"), results
     assert results["admitted"], results
@@ -133,13 +93,17 @@ def test_play_the_flat_level_in_chromium(browser, game, tmp_path):
 
     # The leaderboard entry, on the page (name as text) and in the file.
     browser.find_element(By.ID, "r-menu").click()
-    row = _wait(lambda: browser.find_elements(By.CSS_SELECTOR, "#leaderboard tr.lb-entry"), 10, "the entry")[0]
-    assert NAME in row.text
-    assert not browser.find_elements(By.CSS_SELECTOR, "#leaderboard b"), "a name was put in as HTML"
+    # (read in one script: the menu is rebuilt on every hello, which may come at any moment)
+    wait(lambda: browser.find_elements(By.CSS_SELECTOR, "#leaderboard tr.lb-entry"), 10, "the entry")
+    page = browser.execute_script(
+        "return {row: document.querySelector('#leaderboard tr.lb-entry').textContent, "
+        "html: document.querySelectorAll('#leaderboard b').length, "
+        "road1: !document.querySelector('#levels button[data-level=road1]').disabled}")
+    assert NAME in page["row"]
+    assert page["html"] == 0, "a name was put in as HTML"
     board = json.loads((game.data / "leaderboard.json").read_text())
     assert board["levels"]["flat"][0]["name"] == NAME
-    next_button = browser.find_element(By.CSS_SELECTOR, "#levels button[data-level=road1]")
-    assert next_button.is_enabled() == results["beats_par"]
+    assert page["road1"] == results["beats_par"]
 
     # The dashboard showed what the sim published: each sample against the bag's /dashboard.
     drive = game.data / "drives" / results["drive"]
@@ -151,12 +115,14 @@ def test_play_the_flat_level_in_chromium(browser, game, tmp_path):
         m = decode(topic, data)
         published[int(m.step)] = m
     steps = sorted(published)
-    # The sim's very last publication (at the stop after the finish) may miss the bag; the page may
-    # have shown it: only that one sample may be after the recorded ones.
-    after = [s for s in shown if s["step"] > steps[-1]]
-    assert len(after) <= 1 and all(s["step"] == steps[-1] + 8 for s in after), (after, steps[-1])
-    shown = [s for s in shown if s["step"] <= steps[-1]]
+    # The sim ended the drive by itself at the finish: nothing the page showed is missing from the
+    # bag, whose last state is the first publication at or past the finish line, the sim's last.
+    assert all(s["step"] in published for s in shown), [s["step"] for s in shown if s["step"] not in published]
     assert len(shown) > 20
+    c = read_bag(drive / "bag", {"/vehicle/state"})
+    positions = [decode(t, d).position_m for t, _, _, d in c.by_topic("/vehicle/state")]
+    assert positions[-1] >= 500.0 > positions[-2], positions[-3:]          # flat: finish at 500 m
+    assert json.loads((drive / "sim.json").read_text())["step"] == steps[-1]
     for s in shown:
         i = steps.index(s["step"])
         near = [published[k] for k in steps[max(0, i - 1):i + 2]]        # within one update
@@ -168,3 +134,29 @@ def test_play_the_flat_level_in_chromium(browser, game, tmp_path):
     proc = subprocess.run([sys.executable, "-m", "eco_driver.bag.cli", "verify", str(drive / "bag")],
                           cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0 and proc.stdout.startswith("identical"), proc.stdout + proc.stderr
+
+    # The next attempt shows the ghosts, both re-simulated from bags: the player's best run (this
+    # one) and the eco reference driver's, which the first attempt had recorded meanwhile.
+    reference = game.data / "reference" / "flat"
+    wait(lambda: (reference / "reference.json").exists(), 180, "the reference drive's bag")
+
+    def open_flat():        # the menu is rebuilt on every hello: find the button afresh
+        from selenium.common.exceptions import StaleElementReferenceException
+        try:
+            browser.find_element(By.CSS_SELECTOR, "#levels button[data-level=flat]").click()
+        except StaleElementReferenceException:
+            return False
+        return browser.execute_script("return window.eco.phase") == "lesson"
+    wait(open_flat, 10, "the flat level's lesson")
+    ActionChains(browser).send_keys("\ue007").perform()
+    ghosts = wait(lambda: browser.execute_script(
+        "return window.eco.ghosts && window.eco.ghosts.reference && window.eco.ghosts"), 60, "the ghosts")
+    assert ghosts["best"] == json.loads((drive / "ghost.json").read_text())
+    assert ghosts["best"][-1][1] >= 500.0 and ghosts["best"][-1][0] == round(results["time_s"], 3), ghosts["best"][-1]
+    meta = json.loads((reference / "reference.json").read_text())
+    assert meta["verdict"].startswith("identical") and meta["bag_fuel_l"] == results["par_fuel_l"], meta
+    assert ghosts["reference"] == json.loads((reference / "ghost.json").read_text())
+    assert ghosts["reference"][-1][1] >= 500.0
+    wait(lambda: browser.execute_script("return window.eco.phase") == "driving", 60, "the second drive")
+    ActionChains(browser).send_keys("\ue00c").perform()                  # Esc: abandon
+    assert wait(lambda: browser.execute_script("return window.eco.results"), 60, "the abandon")["abandoned"]

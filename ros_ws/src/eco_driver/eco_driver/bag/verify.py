@@ -130,10 +130,12 @@ def verify(args) -> int:
     return 0 if v.ok else 1
 
 
-def verify_bags(paths, config: str | None = None) -> Verdict:
+def verify_bags(paths, config: str | None = None, on_publish=None) -> Verdict:
     """Verify the recording in ``paths`` (one bag, or several of one run in order); a
     :class:`Verdict`. Raises :class:`BagError` only when there is nothing to verify (no bag, no
-    recorded scenario, no applied inputs)."""
+    recorded scenario, no applied inputs). ``on_publish(topic, msg)``, if given, is called with
+    every message the re-simulation publishes (what the recorded inputs make the sim do: the
+    game's ghosts come from it)."""
     paths = [Path(p) for p in ([paths] if isinstance(paths, (str, Path)) else paths)]
     contents = [read_bag(p) for p in paths]
     c = contents[0]
@@ -229,7 +231,7 @@ def verify_bags(paths, config: str | None = None) -> Verdict:
         scenario_path = materialize(cfg, Path(tmp))
         params = config or _params_file(cfg, Path(tmp))
         r = _resimulate(scenario_path, cfg["scenario"].get("overrides", []), params, inputs,
-                        outputs, publish_steps, cutoff, recorded_topics, decode)
+                        outputs, publish_steps, cutoff, recorded_topics, decode, on_publish)
     base.update(compared=r["compared"], topics=r["topics"], compared_through=r["through"],
                 missing=r["missing"], first_missing=r["first_missing"], step_ns=r["step_ns"])
     what = f"{r['compared']} messages on {r['topics']} topics over steps 0..{r['through']}"
@@ -356,7 +358,7 @@ def _params_file(cfg: dict, into: Path) -> str:
 
 
 def _resimulate(scenario_path, overrides, params_file, inputs, outputs, publish_steps, last_step,
-                recorded_topics, decode) -> dict:
+                recorded_topics, decode, on_publish=None) -> dict:
     """Step the re-simulation through ``last_step``; a dict: compared, topics, through, missing,
     first_missing, difference, inconsistent (step, re-simulated applied, recorded applied), step_ns."""
     import rclpy
@@ -370,6 +372,8 @@ def _resimulate(scenario_path, overrides, params_file, inputs, outputs, publish_
 
     def hook(topic, msg):
         captured[topic].append(serialize_message(msg))
+        if on_publish is not None:
+            on_publish(topic, msg)
 
     out = {"compared": 0, "topics": 0, "through": None, "missing": 0, "first_missing": None,
            "difference": None, "inconsistent": None, "step_ns": scenario.step_ns}

@@ -2,9 +2,15 @@
 
 Drives every level (or the ones named) headless with :class:`~eco_driver.game.reference.AnticipatingDriver`
 on the report's car with the base gears, and writes ``config/levels/pars.yaml``: per level the
-reference's fuel at the finish (the par), its time, L/100 km and penalties, the digest of the files
-it came from, and its ghost (position every 0.5 s). ``--check``: recompute and compare with the
-file instead (exit 1 on a difference or a stale digest); the tests run it on the flat level.
+reference's fuel at the finish (the par), its time, L/100 km and penalties, and the digest of the
+files it came from. ``--check``: recompute and compare with the file instead (exit 1 on a
+difference or a stale digest); the tests run it on the flat level.
+
+``eco-game par --bags [LEVEL ...] [--data DIR] [--force]``: record the reference driver's drive of
+each level through the ROS sim into the game's cache (``DIR/reference/<level>``, default
+bags/game) and re-simulate it for the level's reference ghost (:mod:`eco_driver.game.reference_bag`);
+levels whose cached drive is fresh are skipped. The game does it itself the first time a level is
+played without one.
 """
 
 from __future__ import annotations
@@ -34,11 +40,14 @@ def compute(level) -> dict:
     return {"digest": level_digest(level), "fuel_l": round(r["fuel_l"], 6),
             "result": {"time_s": round(r["time_s"], 3), "l_per_100km": round(r["l_per_100km"], 3),
                        "penalty_points": r["penalty_points"], "red_lights": len(r["red_lights"]),
-                       "speeding_s": r["speeding_s"]},
-            "ghost": [list(p) for p in run.ghost]}
+                       "speeding_s": r["speeding_s"]}}
 
 
 def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if "--bags" in argv:
+        from eco_driver.game.reference_bag import main as bags_main
+        return bags_main([a for a in argv if a != "--bags"])
     p = argparse.ArgumentParser(prog="eco-game par", description=__doc__.split("\n\n")[0])
     p.add_argument("levels", nargs="*", help="level names (default: all)")
     p.add_argument("--check", action="store_true", help="compare with pars.yaml instead of writing it")

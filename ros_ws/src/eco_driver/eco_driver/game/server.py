@@ -44,10 +44,10 @@ from pathlib import Path
 import yaml
 
 from eco_driver.command import PedalCommand, Watchdog
-from eco_driver.game import protocol
-from eco_driver.game.drive import DriveProcesses, run_tool, score_bag, write_json
+from eco_driver.game import protocol, reference_bag
+from eco_driver.game.drive import DriveProcesses, run_tool, score_bag, stop_process, write_json
 from eco_driver.game.leaderboard import Leaderboard
-from eco_driver.game.levels import (GEAR_SETS, Level, Setup, drive_scenario, load_levels, load_pars,
+from eco_driver.game.levels import (GEAR_SETS, Level, Setup, drive_scenario, levels_dir, load_levels, load_pars,
                                     vehicle_presets)
 from eco_driver.game.rules import DriveTracker
 from eco_driver.nodes.params import repo_root
@@ -208,9 +208,6 @@ class Player:
             d["phase"] = "driving"
             self.send({"type": "drive", "phase": "driving", "level": d["level"].name})
         self.send(state)
-        if finished and d["phase"] == "driving":
-            d["phase"] = "finishing"
-            asyncio.ensure_future(self.finish_drive("finished"))
 
     def send(self, obj):
         ws = self.ws
@@ -280,11 +277,16 @@ class Player:
         scenario = drive_scenario(level, setup)
         (folder / "scenario.yaml").write_text(yaml.safe_dump(scenario, sort_keys=False))
         procs = DriveProcesses(folder, self.env, game.params_file, game.args.realtime, game.args.publish_period,
-                               game.args.record)
+                               game.args.record, finish_m=level.finish_m)
         self.drive = {"id": drive_id, "phase": "starting", "level": level, "setup": setup, "name": name,
                       "folder": folder, "procs": procs, "tracker": DriveTracker(level),
                       "top_gear": len(scenario["vehicle_overrides"]["gearbox.gear_ratios"])}
-        ghosts = {"reference": game.pars.get(level.name, {}).get("ghost", [])}
+        ghosts = {}
+        reference = reference_bag.load_ghost(game.data, level, game.pars.get(level.name))
+        if reference is not None:
+            ghosts["reference"] = reference
+        else:
+            game.record_reference(level)        # for the next attempt
         best = game.board.best_drive(name, level.name)
         if best and (game.data / "drives" / best / "ghost.json").exists():
             ghosts["best"] = json.loads((game.data / "drives" / best / "ghost.json").read_text())
@@ -305,17 +307,21 @@ class Player:
                  level.name, self.domain_id)
 
     async def _watch_sim(self, d):
-        """The sim ended by itself (the level's time limit): finish the drive."""
+        """The sim ended the drive by itself (the finish line or the time limit): score it."""
         await d["procs"].sim.wait()
         if d["phase"] in ("starting", "driving"):
             d["phase"] = "finishing"
-            await self.finish_drive("time limit")
+            await self.finish_drive("finished" if d["tracker"].finished else "time limit")
 
     async def finish_drive(self, why: str):
         d = self.drive
         game = self.game
         self.node.safe_stop(keep_active=True)
-        await d["procs"].stop()
+        if why == "abandoned":
+            await d["procs"].stop()
+        elif not await d["procs"].finish():
+            log.warning("player %d: drive %s: the sim did not end by itself (exit status %s)", self.index,
+                        d["id"], d["procs"].sim.returncode)
         self.node.safe_stop()
         if why == "abandoned":
             d["phase"] = "done"
@@ -323,17 +329,20 @@ class Player:
             return
         self.send({"type": "verifying", "id": d["id"]})
         bag = d["procs"].bag
-        (rc, verdict, err), _ = await asyncio.gather(          # two processes: two cores
-            run_tool(self.env, "eco-bag", "verify", str(bag)),
+        # eco-bag verify's re-simulation, which also gives the drive's ghost (eco_driver.game.ghost);
+        # the plot beside it: two processes, two cores
+        (rc, verdict, err), _ = await asyncio.gather(
+            run_tool(self.env, sys.executable, "-m", "eco_driver.game.ghost", str(bag),
+                     "-o", str(d["folder"] / "ghost.json")),
             run_tool(self.env, "eco-bag", "plot", str(bag), "-o", str(d["folder"] / "plot.png")))
+        verdict = verdict.splitlines()[0] if verdict else f"not verified: {err[-300:]}"
         level = d["level"]
         par = game.pars.get(level.name, {}).get("fuel_l")
         try:
-            result, ghost = await asyncio.get_running_loop().run_in_executor(None, score_bag, bag, level, par)
+            result, _ = await asyncio.get_running_loop().run_in_executor(None, score_bag, bag, level, par)
         except Exception as e:
             log.error("player %d: scoring %s failed: %s", self.index, d["id"], e)
-            result, ghost = {"finished": False, "score": 0, "error": str(e)}, []
-        write_json(d["folder"] / "ghost.json", ghost)
+            result = {"finished": False, "score": 0, "error": str(e)}
         entry = dict(result, name=d["name"], drive=d["id"], level=level.name, setup=asdict(d["setup"]),
                      verdict=verdict, date=datetime.now(timezone.utc).isoformat(timespec="seconds"))
         admitted = game.board.admit(level.name, entry, rc == 0 and verdict.startswith("identical"))
@@ -372,6 +381,35 @@ class Game:
         self.params_file = repo_root() / "config" / "ros" / "eco_sim.yaml"
         base = args.domain_base
         self.players = [Player(self, k, base + k) for k in range(args.players)]
+        self.reference_env = dict(os.environ, ROS_DOMAIN_ID=str(args.reference_domain))
+        self.reference_lock = asyncio.Lock()
+        self.reference_pending: set[str] = set()
+        self.reference_proc = None
+
+    def record_reference(self, level: Level) -> None:
+        """Record the reference driver's drive of ``level`` in the background (one at a time, in
+        the reference DDS domain) unless it is under way: its ghost is there for the next attempt."""
+        if level.name in self.reference_pending or self.pars.get(level.name) is None:
+            return
+        self.reference_pending.add(level.name)
+
+        async def go():
+            try:
+                async with self.reference_lock:
+                    log.info("recording the eco reference driver's drive of %s (domain %d) for its ghost",
+                             level.name, self.args.reference_domain)
+                    proc = self.reference_proc = await asyncio.create_subprocess_exec(
+                        sys.executable, "-m", "eco_driver.game.par", "--bags", level.name, "--data", str(self.data),
+                        "--folder", str(self.args.levels or levels_dir()), stdout=asyncio.subprocess.PIPE,
+                        stderr=asyncio.subprocess.STDOUT, env=self.reference_env)
+                    out, _ = await proc.communicate()
+                    text = out.decode(errors="replace").strip().splitlines()
+                    (log.info if proc.returncode == 0 else log.error)(
+                        "reference drive of %s: %s", level.name, text[-1] if text else proc.returncode)
+            finally:
+                self.reference_proc = None
+                self.reference_pending.discard(level.name)
+        asyncio.ensure_future(go())
 
     def unlocked(self, name: str) -> list[str]:
         if self.args.unlock_all:
@@ -405,6 +443,8 @@ class Game:
             if d is not None and d["phase"] in ("starting", "driving", "finishing"):
                 p.node.safe_stop()
                 await d["procs"].stop()
+        if self.reference_proc is not None:          # a reference drive being recorded: stopped, not cached
+            await stop_process(self.reference_proc, signal.SIGINT, 30)
         for p in self.players:
             p.node.close()
 
@@ -480,6 +520,9 @@ def parse_args(argv):
     p.add_argument("--record", choices=("all", "game"), default="all",
                    help="topics each drive records: all of the sim's (default) or only what the game, "
                         "the plot and verify need (/clock, /dashboard, /vehicle/state, the pedals, the config)")
+    p.add_argument("--reference-domain", type=int, default=None,
+                   help="DDS domain of the eco reference driver's recorded drives (the ghosts; default: "
+                        "the one after the players')")
     p.add_argument("--unlock-all", action="store_true",
                    help="every level open from the start (a teacher's choice; default: beat the par to unlock)")
     p.add_argument("--watchdog-s", type=float, default=0.5,
@@ -489,6 +532,10 @@ def parse_args(argv):
         args.domain_base = int(os.environ.get("ROS_DOMAIN_ID", "0") or 0)
     if not 1 <= args.players or args.domain_base + args.players - 1 > 232 or args.domain_base < 0:
         p.error(f"--players {args.players} from domain {args.domain_base}: domains must stay in 0..232")
+    if args.reference_domain is None:
+        args.reference_domain = args.domain_base + args.players
+    if not 0 <= args.reference_domain <= 232:
+        p.error(f"--reference-domain {args.reference_domain}: expected 0..232")
     if not (0 < args.publish_period <= 0.05):
         p.error("--publish-period: expected 0 < S <= 0.05 (the page updates at 20 Hz or more)")
     if not 0 < args.realtime <= 10:

@@ -14,6 +14,7 @@ const ACTION = { e: "gear_up", ArrowRight: "gear_up", q: "gear_down", ArrowLeft:
 const RAMP = { throttle_rise: 0.5, throttle_fall: 1.0, brake_rise: 1.0, brake_fall: 2.0,
                lever_step: 0.1, dead_zone: 0.1 };
 const SEND_HZ = 40;
+const LEVER_PX = 250;       // mouse pedal under pointer lock: pixels of movement from the middle to full
 
 const eco = window.eco = {
   phase: "menu", hello: null, level: null, state: null, results: null, leaderboard: null,
@@ -21,6 +22,7 @@ const eco = window.eco = {
   ghosts: {}, inputSource: "keys",
 };
 const input = { throttle: 0, brake: 0, gear: 0, lever: 0, single: false, held: {}, seq: 0, mouse: false };
+eco.input = input;        // what the page sends (read by the browser tests)
 let ws = null, selected = null, lastTick = performance.now();
 
 // ---------------------------------------------------------------- connection
@@ -148,8 +150,10 @@ document.addEventListener("keyup", (ev) => {
   const k = ev.key.length === 1 ? ev.key.toLowerCase() : ev.key;
   if (HOLD[k]) input.held[HOLD[k]] = false;
 });
-// The report's mouse pedal: click the pedal bar, then moving the mouse forward (up) presses the
-// throttle, back brakes; without pointer lock, dragging along the bar sets the lever directly.
+// The report's mouse pedal: click the pedal bar, then moving the mouse forward (up) or to the right
+// presses the throttle, back or to the left brakes (the pointer is locked: the mouse is the pedal,
+// LEVER_PX pixels from one end to the middle); without pointer lock, dragging along the bar sets the
+// lever directly.
 const pedalCanvas = $("pedal");
 pedalCanvas.addEventListener("mousedown", (ev) => {
   input.mouse = true; input.single = true; eco.inputSource = "mouse pedal";
@@ -158,7 +162,7 @@ pedalCanvas.addEventListener("mousedown", (ev) => {
 });
 document.addEventListener("mousemove", (ev) => {
   if (!input.mouse) return;
-  if (document.pointerLockElement === pedalCanvas) input.lever = clamp(input.lever - ev.movementY / 250, -1, 1);
+  if (document.pointerLockElement === pedalCanvas) input.lever = clamp(input.lever + (ev.movementX - ev.movementY) / LEVER_PX, -1, 1);
   else if (ev.buttons & 1) setLeverFromX(ev);
 });
 function setLeverFromX(ev) {
@@ -166,6 +170,12 @@ function setLeverFromX(ev) {
   input.lever = clamp(((ev.clientX - r.left) / r.width) * 2 - 1, -1, 1);
 }
 const pad = { prev: [] };
+// A pad plugged in (or its first button pressed: browsers announce a pad only then).
+window.addEventListener("gamepadconnected", (ev) => {
+  eco.gamepad = ev.gamepad ? ev.gamepad.id : "gamepad"; pad.prev = [];
+  status(`gamepad connected: ${eco.gamepad} (right trigger: throttle, left: brake, stick: single pedal, bumpers: gears)`);
+});
+window.addEventListener("gamepaddisconnected", () => { eco.gamepad = null; input.pad = false; status("gamepad disconnected"); });
 function pollGamepad() {
   const gps = navigator.getGamepads ? navigator.getGamepads() : [];
   for (const gp of gps) {
