@@ -57,25 +57,77 @@ NS_PER_S = 1_000_000_000
 log = logging.getLogger("eco-game")
 
 
-class PlayerNode:
-    """The ROS side of one player: a node in its own context (its DDS domain), spun in a thread."""
+POLL_PERIOD_S = 0.004
+"""How often the ROS thread takes the players' new messages [s, wall]: at most this much latency."""
+TICK_PERIOD_S = 0.05
+"""The pedals are re-published at least this often during a drive (20 Hz, as the teleops) [s, wall]."""
 
-    def __init__(self, domain_id: int, on_state, watchdog_s: float):
+
+class RosPoller:
+    """The one thread that serves every player's node: each :data:`POLL_PERIOD_S` it takes the
+    messages that have arrived on their subscriptions (rclpy's ``take_message``, as an executor
+    does, without an executor's wait set rebuilt per player and per message) and runs their
+    20 Hz pedal re-publication."""
+
+    def __init__(self):
+        self.nodes: list["PlayerNode"] = []
+        self.lock = threading.Lock()
+        self.stopped = threading.Event()
+        self.thread = threading.Thread(target=self._run, name="eco-game-ros", daemon=True)
+        self.thread.start()
+
+    def add(self, node: "PlayerNode") -> None:
+        with self.lock:
+            self.nodes.append(node)
+
+    def _run(self):
+        while not self.stopped.is_set():
+            t0 = time.monotonic()
+            with self.lock:
+                nodes = list(self.nodes)
+            for n in nodes:
+                try:
+                    n.poll(t0)
+                except Exception as e:      # a context shut down under the take: that player is closing
+                    if not n.closed:
+                        log.error("player node in domain %d: %s", n.domain_id, e)
+            self.stopped.wait(max(0.0, POLL_PERIOD_S - (time.monotonic() - t0)))
+
+    def close(self):
+        self.stopped.set()
+        self.thread.join(timeout=2)
+
+
+def _take_all(sub):
+    """Every message waiting on ``sub``, oldest first."""
+    out = []
+    with sub.handle:
+        while True:
+            r = sub.handle.take_message(sub.msg_type, sub.raw)
+            if r is None:
+                return out
+            out.append(r[0])
+
+
+class PlayerNode:
+    """The ROS side of one player: a node in its own context (its DDS domain), polled by the
+    game's :class:`RosPoller`."""
+
+    def __init__(self, domain_id: int, on_state, watchdog_s: float, poller: RosPoller):
         import rclpy
         from eco_msgs.msg import Dashboard, PedalDemand, VehicleState
-        from rclpy.executors import SingleThreadedExecutor
         from rclpy.node import Node
         from rclpy.signals import SignalHandlerOptions
 
         from eco_driver.nodes.common import COMMAND_QOS, PEDAL_DEMAND_TOPIC, STATE_QOS
 
+        self.domain_id = domain_id
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
         self.node = Node("eco_game", context=self.context)
         self.pub = self.node.create_publisher(PedalDemand, PEDAL_DEMAND_TOPIC, COMMAND_QOS)
-        self.node.create_subscription(Dashboard, "/dashboard", self._on_dashboard, STATE_QOS)
-        self.node.create_subscription(VehicleState, "/vehicle/state", self._on_vehicle, STATE_QOS)
-        self.node.create_timer(0.05, self._tick)
+        self.dashboard_sub = self.node.create_subscription(Dashboard, "/dashboard", lambda m: None, STATE_QOS)
+        self.vehicle_sub = self.node.create_subscription(VehicleState, "/vehicle/state", lambda m: None, STATE_QOS)
         self.on_state = on_state
         self.lock = threading.Lock()
         self.command = PedalCommand().safe_stop()
@@ -86,17 +138,27 @@ class PlayerNode:
         self.step = 0
         self.positions: dict[int, tuple[float, float]] = {}
         self.position = (0.0, 0.0)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self.thread = threading.Thread(target=self._spin, name=f"eco-game-domain-{domain_id}", daemon=True)
-        self.thread.start()
+        self.waiting = []              # dashboards whose /vehicle/state of the same step is not in yet
+        self.next_tick = 0.0
+        poller.add(self)
 
-    def _spin(self):
-        try:
-            while self.context.ok():
-                self.executor.spin_once(timeout_sec=0.1)
-        except Exception:       # the context was shut down under the wait
-            pass
+    def poll(self, now: float) -> None:
+        if self.closed:
+            return
+        for msg in _take_all(self.vehicle_sub):
+            self._on_vehicle(msg)
+        held, self.waiting = self.waiting, []
+        for msg in held:                # waited one poll for its position: goes now in any case
+            self._on_dashboard(msg)
+        fresh = _take_all(self.dashboard_sub)
+        for i, msg in enumerate(fresh):
+            if i == len(fresh) - 1 and int(msg.step) not in self.positions:
+                self.waiting = [msg]    # its /vehicle/state may come with the next poll
+                break
+            self._on_dashboard(msg)
+        if now >= self.next_tick:
+            self.next_tick = now + TICK_PERIOD_S
+            self._tick()
 
     def _on_vehicle(self, msg):
         self.positions[int(msg.step)] = (float(msg.position_m), float(msg.speed_m_s))
@@ -153,12 +215,11 @@ class PlayerNode:
             pass
         with self.lock:
             self.closed = True
-        self.context.try_shutdown()
-        self.thread.join(timeout=2)
         try:
             self.node.destroy_node()
         except Exception:
             pass
+        self.context.try_shutdown()
 
 
 class Player:
@@ -174,7 +235,7 @@ class Player:
         self.dropped = {k: 0 for k in protocol.DROP_KINDS}
         self.drive = None
         self.name = "player"
-        self.node = PlayerNode(domain_id, self._state_from_ros, game.args.watchdog_s)
+        self.node = PlayerNode(domain_id, self._state_from_ros, game.args.watchdog_s, game.poller)
         self.env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id))
 
     # -- ROS thread → page -------------------------------------------------------------------
@@ -380,6 +441,7 @@ class Game:
         self.board = Leaderboard(self.data / "leaderboard.json")
         self.params_file = repo_root() / "config" / "ros" / "eco_sim.yaml"
         base = args.domain_base
+        self.poller = RosPoller()
         self.players = [Player(self, k, base + k) for k in range(args.players)]
         self.reference_env = dict(os.environ, ROS_DOMAIN_ID=str(args.reference_domain))
         self.reference_lock = asyncio.Lock()
@@ -401,7 +463,8 @@ class Game:
                     proc = self.reference_proc = await asyncio.create_subprocess_exec(
                         sys.executable, "-m", "eco_driver.game.par", "--bags", level.name, "--data", str(self.data),
                         "--folder", str(self.args.levels or levels_dir()), stdout=asyncio.subprocess.PIPE,
-                        stderr=asyncio.subprocess.STDOUT, env=self.reference_env)
+                        stderr=asyncio.subprocess.STDOUT, env=self.reference_env,
+                        preexec_fn=lambda: os.nice(10))     # after the players' real-time sims
                     out, _ = await proc.communicate()
                     text = out.decode(errors="replace").strip().splitlines()
                     (log.info if proc.returncode == 0 else log.error)(
@@ -445,6 +508,7 @@ class Game:
                 await d["procs"].stop()
         if self.reference_proc is not None:          # a reference drive being recorded: stopped, not cached
             await stop_process(self.reference_proc, signal.SIGINT, 30)
+        self.poller.close()
         for p in self.players:
             p.node.close()
 
