@@ -144,8 +144,22 @@ async def bot(base: str, k: int, drive_s: float, driving: asyncio.Event, stop: a
         await ws.close()
 
 
+def reference_cache(tmp: Path, domain: int) -> Path:
+    """The highway level's reference drive, recorded once before the players are measured (a
+    classroom's game does it on the level's first attempt, niced; the steady state is measured)."""
+    data = tmp / "reference-cache"
+    if not (data / "reference" / "highway" / "reference.json").exists():
+        env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
+        subprocess.run([sys.executable, "-m", "eco_driver.game.par", "--bags", "highway", "--data", str(data)],
+                       cwd=ROOT, env=env, check=True, stdout=subprocess.DEVNULL)
+    return data / "reference"
+
+
 def players(n: int, drive_s: float, domain_base: int, tmp: Path, publish_period: float, record: str) -> dict:
-    data = tmp / f"players-{n}-{record}"
+    import shutil
+
+    data = tmp / f"players-{n}-{record}-{publish_period:g}"
+    shutil.copytree(reference_cache(tmp, domain_base), data / "reference")
     server = Server(data, domain_base, n, publish_period, record)
     try:
         load0 = os.getloadavg()[0]
@@ -229,7 +243,7 @@ def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--players", default="1,2,4", help="comma-separated player counts (default 1,2,4)")
     p.add_argument("--drive-s", type=float, default=20.0)
-    p.add_argument("--publish-period", type=float, default=0.02)
+    p.add_argument("--publish-period", default="0.02", help="comma-separated publish periods [s] (default 0.02)")
     p.add_argument("--domain-base", type=int, default=int(os.environ.get("ROS_DOMAIN_ID", "0") or 0) + 1)
     p.add_argument("--record", default="all", help="eco-game --record: all or game (default all)")
     p.add_argument("--skip-latency", action="store_true")
@@ -246,12 +260,14 @@ def main(argv=None) -> None:
                   f"median {r['median_ms']:.1f} ms, p95 {r['p95_ms']:.1f} ms, max {r['max_ms']:.1f} ms "
                   f"(bar: < 100 ms)")
             print(f"page updates: {r['state_rate_hz']:.1f} states per wall second (bar: >= 20 Hz)")
-        for n in [int(x) for x in args.players.split(",") if x]:
-            r = players(n, args.drive_s, args.domain_base, tmp, args.publish_period, args.record)
+        for n, period in [(int(x), float(pp)) for x in args.players.split(",") if x
+                          for pp in args.publish_period.split(",") if pp]:
+            args.period = period
+            r = players(n, args.drive_s, args.domain_base, tmp, period, args.record)
             ok = "no overrun" if not any(r["overruns"]) else f"overruns per sim {r['overruns']}"
             per = r["game_cpu_s_per_wall_s"] / n
             cores = os.cpu_count() or 2
-            print(f"--players {n:2d} --record {args.record} --publish-period {args.publish_period:g}: {args.drive_s:g} s of real-time driving each: {ok}; the game's processes "
+            print(f"--players {n:2d} --record {args.record} --publish-period {args.period:g}: {args.drive_s:g} s of real-time driving each: {ok}; the game's processes "
                   f"use {r['game_cpu_s_per_wall_s']:.2f} cores ({per * 100:.1f} % of a core per player: "
                   f"{cores} cores hold ~{int(cores / per)} players); machine busy "
                   f"{r['machine_cpu_s_per_wall_s']:.2f} of {cores} cores (load average before {r['loadavg_before']:.1f})",

@@ -60,9 +60,6 @@ from eco_driver.nodes.params import repo_root
 from eco_sim.description import published_topics, subscribed_topics
 
 DEFAULT_EXCLUDED = ("/rosout", "/parameter_events")
-POLL_S = 0.01
-"""The recorder takes what has arrived on its subscriptions this often [s, wall] (a step is
-buffered ``--lag-wall-s`` anyway, so this adds nothing to what a stop can lose)."""
 DRAIN_S = 2.0
 """On a stop, the longest the recorder goes on taking messages already queued for it [s]."""
 
@@ -270,20 +267,6 @@ def main(argv=None) -> int:
                                        f"a node publishing on a sim topic)")
                     stop["signal"] = "two sources"
 
-        def drain():
-            """Take every message that has arrived on every subscription (rclpy's take, as the
-            executor does, without its wait set: building that per message was most of the
-            recorder's CPU time)."""
-            for topic, sub in list(subs.items()):
-                if sub is None:
-                    continue
-                with sub.handle:
-                    while True:
-                        r = sub.handle.take_message(sub.msg_type, sub.raw)
-                        if r is None:
-                            break
-                        on_message(topic, r[0], r[1])
-
         discover(initial=True)
         next_discovery = time.monotonic() + args.discovery_period
         if args.resume_sim:
@@ -292,11 +275,9 @@ def main(argv=None) -> int:
         end_ns = None if args.duration is None else int(args.duration * 1e9)
         print(f"eco-record: recording to {args.output} (config sha256 {cfg_hash[:12]})", file=sys.stderr, flush=True)
         while stop["signal"] is None and rclpy.ok():
-            time.sleep(POLL_S)
-            drain()
+            executor.spin_once(timeout_sec=0.05)
             now = time.monotonic()
             if now >= next_discovery:
-                executor.spin_once(timeout_sec=0.0)      # the node's own services (parameters)
                 discover()
                 check_publishers()
                 next_discovery = now + args.discovery_period
@@ -315,7 +296,6 @@ def main(argv=None) -> int:
         while rclpy.ok() and not two_sources and time.monotonic() < deadline:
             before = rec.received
             executor.spin_once(timeout_sec=0.05)
-            drain()
             if rec.received == before:
                 break
     except OSError as e:
