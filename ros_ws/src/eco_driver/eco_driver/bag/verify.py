@@ -372,8 +372,6 @@ def _resimulate(scenario_path, overrides, params_file, inputs, outputs, publish_
 
     def hook(topic, msg):
         captured[topic].append(serialize_message(msg))
-        if on_publish is not None:
-            on_publish(topic, msg)
 
     out = {"compared": 0, "topics": 0, "through": None, "missing": 0, "first_missing": None,
            "difference": None, "inconsistent": None, "step_ns": scenario.step_ns}
@@ -382,7 +380,9 @@ def _resimulate(scenario_path, overrides, params_file, inputs, outputs, publish_
     rclpy.init(args=["verify", "--ros-args", "--params-file", str(params_file)], context=context)
     nodes = []
     try:
-        ex = build_replay(scenario, params_file, context=context, digest=hook, nodes=nodes)
+        publish_hook = hook if on_publish is None else \
+            (lambda topic, msg: (hook(topic, msg), on_publish(topic, msg)))
+        ex = build_replay(scenario, params_file, context=context, digest=publish_hook, nodes=nodes)
         publish_set = set(publish_steps) | {0}    # the executor always publishes at step 0
         j = 0
         current = None

@@ -41,6 +41,10 @@ class GhostTrace:
     def __call__(self, topic: str, msg) -> None:
         if topic != "/vehicle/state":
             return
+        if isinstance(msg, (bytes, bytearray, memoryview)):     # a sim that publishes CDR bytes
+            from eco_msgs.msg import VehicleState
+            from rclpy.serialization import deserialize_message
+            msg = deserialize_message(bytes(msg), VehicleState)
         t_ns = msg.header.stamp.sec * NS_PER_S + msg.header.stamp.nanosec
         self.last = (t_ns, float(msg.position_m), float(msg.speed_m_s))
         if t_ns >= self.next_ns:
