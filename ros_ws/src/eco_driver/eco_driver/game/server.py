@@ -57,7 +57,7 @@ NS_PER_S = 1_000_000_000
 log = logging.getLogger("eco-game")
 
 
-POLL_PERIOD_S = 0.004
+POLL_PERIOD_S = 0.01
 """How often the ROS thread takes the players' new messages [s, wall]: at most this much latency."""
 TICK_PERIOD_S = 0.05
 """The pedals are re-published at least this often during a drive (20 Hz, as the teleops) [s, wall]."""
