@@ -15,7 +15,8 @@ abandoned drive (the page closed, Esc, the server stopped) stops the sim with SI
 
 Scoring (:func:`score_bag`) reads the bag after ``eco-bag verify`` has re-simulated it: the samples of
 ``/vehicle/state`` and ``/dashboard`` of the same step go through :class:`~eco_driver.game.rules.DriveTracker`,
-and the ghost is the recorded position every 0.5 s of sim time.
+the recorded positions every 0.5 s of sim time come with it (the game's ghosts come from the
+re-simulation instead: :mod:`eco_driver.game.ghost`).
 """
 
 from __future__ import annotations
@@ -143,7 +144,7 @@ async def run_tool(env: dict, *args) -> tuple[int, str, str]:
 
 
 def score_bag(bag: Path, level: Level, par_fuel_l: float | None) -> tuple[dict, list]:
-    """(result, ghost) of a recorded drive: the rules on the bag's samples, the position every 0.5 s."""
+    """(result, recorded positions every 0.5 s) of a recorded drive: the rules on the bag's samples."""
     from eco_driver.bag.reader import decoder, read_bag
 
     c = read_bag(bag, {"/vehicle/state", "/dashboard"})
