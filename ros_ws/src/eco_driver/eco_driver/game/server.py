@@ -69,7 +69,9 @@ class RosPoller:
     does, without an executor's wait set rebuilt per player and per message) and runs their
     20 Hz pedal re-publication."""
 
-    def __init__(self):
+    def __init__(self, loop):
+        self.loop = loop
+        self.outbox = []                # (function, args) for the event loop, handed over once a poll
         self.nodes: list["PlayerNode"] = []
         self.lock = threading.Lock()
         self.stopped = threading.Event()
@@ -79,6 +81,16 @@ class RosPoller:
     def add(self, node: "PlayerNode") -> None:
         with self.lock:
             self.nodes.append(node)
+
+    def post(self, fn, *args) -> None:
+        """Run ``fn(*args)`` in the event loop after this poll (one wake-up of the loop per poll
+        for all players, not one per message)."""
+        self.outbox.append((fn, args))
+
+    @staticmethod
+    def _run_posted(batch):
+        for fn, args in batch:
+            fn(*args)
 
     def _run(self):
         while not self.stopped.is_set():
@@ -91,6 +103,12 @@ class RosPoller:
                 except Exception as e:      # a context shut down under the take: that player is closing
                     if not n.closed:
                         log.error("player node in domain %d: %s", n.domain_id, e)
+            if self.outbox:
+                batch, self.outbox = self.outbox, []
+                try:
+                    self.loop.call_soon_threadsafe(self._run_posted, batch)
+                except RuntimeError:        # the loop has closed: the game is stopping
+                    pass
             self.stopped.wait(max(0.0, POLL_PERIOD_S - (time.monotonic() - t0)))
 
     def close(self):
@@ -231,6 +249,7 @@ class Player:
         self.domain_id = domain_id
         self.loop = game.loop
         self.ws = None
+        self.outq: asyncio.Queue | None = None
         self.rate = protocol.RateLimit()
         self.dropped = {k: 0 for k in protocol.DROP_KINDS}
         self.drive = None
@@ -259,7 +278,7 @@ class Player:
                  "penalties": tracker.penalties, "red_lights": len(tracker.red_lights),
                  "speeding_s": round(tracker.speeding_s, 2), "finished": tracker.finished,
                  "wall_ms": time.time() * 1000.0}
-        self.loop.call_soon_threadsafe(self._push_state, state, tracker.finished)
+        self.game.poller.post(self._push_state, state, tracker.finished)
 
     def _push_state(self, state, finished):
         d = self.drive
@@ -271,15 +290,18 @@ class Player:
         self.send(state)
 
     def send(self, obj):
-        ws = self.ws
-        if ws is not None and not ws.closed:
-            asyncio.ensure_future(self._send(ws, obj))
+        ws, q = self.ws, self.outq
+        if ws is not None and not ws.closed and q is not None:
+            q.put_nowait(json.dumps(obj, allow_nan=False))
 
-    async def _send(self, ws, obj):
-        try:
-            await ws.send_str(json.dumps(obj, allow_nan=False))
-        except (ConnectionError, RuntimeError):
-            pass
+    async def sender(self, ws, q: asyncio.Queue):
+        """The page's messages, in order, by one task per connection (not a task per message)."""
+        while True:
+            text = await q.get()
+            try:
+                await ws.send_str(text)
+            except (ConnectionError, RuntimeError):
+                pass
 
     # -- page → ROS -------------------------------------------------------------------------
     def handle(self, text) -> None:
@@ -441,7 +463,7 @@ class Game:
         self.board = Leaderboard(self.data / "leaderboard.json")
         self.params_file = repo_root() / "config" / "ros" / "eco_sim.yaml"
         base = args.domain_base
-        self.poller = RosPoller()
+        self.poller = RosPoller(loop)
         self.players = [Player(self, k, base + k) for k in range(args.players)]
         self.reference_env = dict(os.environ, ROS_DOMAIN_ID=str(args.reference_domain))
         self.reference_lock = asyncio.Lock()
@@ -543,6 +565,8 @@ def make_app(game: Game):
             raise web.HTTPConflict(text=f"player {k} already has a page open")
         ws = web.WebSocketResponse(max_msg_size=64 * 1024, heartbeat=10.0)
         await ws.prepare(request)
+        player.outq = asyncio.Queue()
+        sender = asyncio.ensure_future(player.sender(ws, player.outq))
         player.ws = ws
         player.send(game.hello(player))
         try:
@@ -557,6 +581,7 @@ def make_app(game: Game):
         finally:
             if player.ws is ws:
                 await player.disconnect()
+            sender.cancel()
         return ws
 
     app = web.Application(client_max_size=64 * 1024)
