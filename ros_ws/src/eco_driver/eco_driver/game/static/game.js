@@ -105,6 +105,7 @@ function setup() {
            mass_kg: Number.isFinite(mass) ? mass : null, aids: $("aids").checked };
 }
 function openLesson(lv) {
+  if (eco.phase === "starting" || eco.phase === "driving" || eco.phase === "verifying") return;
   eco.level = lv; selected = lv.name; eco.phase = "lesson";
   $("lesson-title").textContent = lv.title;
   $("lesson-text").textContent = lv.lesson;
@@ -135,7 +136,9 @@ function action(a) {
   else if (a === "toggle_single_pedal") { input.single = !input.single; input.lever = 0; eco.inputSource = input.single ? "single pedal" : "keys"; }
 }
 document.addEventListener("keydown", (ev) => {
-  if (eco.phase === "lesson" && ev.key === "Enter") { startDrive(); return; }
+  // Enter starts the drive; preventDefault: the level's button in the menu behind may still have
+  // the focus, and Enter would click it too (back to the lesson, over the drive).
+  if (eco.phase === "lesson" && ev.key === "Enter") { ev.preventDefault(); startDrive(); return; }
   if (eco.phase !== "driving" && eco.phase !== "starting") return;
   if (ev.key === "Escape") { send({ type: "abort" }); return; }
   const k = ev.key.length === 1 ? ev.key.toLowerCase() : ev.key;
