@@ -12,7 +12,10 @@ player K (0..N−1) has a node ``eco_game`` of its own in DDS domain ``D + K`` (
 default ``ROS_DOMAIN_ID``), and each drive its own sim and recorder in that domain
 (:mod:`eco_driver.game.drive`): the players never share a topic. The node subscribes to
 ``/dashboard`` and ``/vehicle/state`` and publishes the player's ``eco_msgs/PedalDemand`` on
-``/driver/pedal_demand`` — on every input from the page and 20 times a second — like any driver.
+``/driver/pedal_demand`` — on every change of the input from the page and 20 times a second — like any driver.
+One thread serves every player's node (:class:`RosPoller`: it takes their messages every 10 ms
+and hands the event loop all the states of a poll at once), so a player costs the server its
+messages, not an executor of its own.
 
 Safe stop (the teleops' rules): no input from the page for ``--watchdog-s`` of sim time (the page
 sends its pedals at least 20 times a second) → throttle 0, full brake; a closed page → throttle 0,
@@ -158,6 +161,7 @@ class PlayerNode:
         self.position = (0.0, 0.0)
         self.waiting = []              # dashboards whose /vehicle/state of the same step is not in yet
         self.next_tick = 0.0
+        self.last_sent = None          # the command published last (the page repeats it 40 times a second)
         poller.add(self)
 
     def poll(self, now: float) -> None:
@@ -196,6 +200,7 @@ class PlayerNode:
         if self.closed:
             return
         self.pub.publish(pedal_demand(cmd, self.step, self.t_ns))
+        self.last_sent = cmd
 
     def _tick(self):
         with self.lock:
@@ -208,7 +213,7 @@ class PlayerNode:
         with self.lock:
             self.command = cmd
             self.watchdog.feed(self.t_ns)
-            if self.active:
+            if self.active and cmd != self.last_sent:     # a change at once; the same again at the tick
                 self._publish(cmd)
 
     def begin(self):
