@@ -181,7 +181,7 @@ def players(n: int, drive_s: float, domain_base: int, tmp: Path, publish_period:
                 if pid in tree0:
                     by_kind[_kind(pid, server.proc.pid)] = by_kind.get(_kind(pid, server.proc.pid), 0.0) + \
                         (tree1[pid] - tree0[pid]) / (t1 - t0)
-            measured.update(by_kind=by_kind)
+            measured.update(by_kind=by_kind, rss_mb=_rss_mb_by_kind(tree1, server.proc.pid))
             measured.update(wall=t1 - t0, machine=(cpu1 - cpu0) / (t1 - t0),
                             game=sum(tree1.get(p, 0) - tree0.get(p, 0) for p in tree1 if p in tree0) / (t1 - t0))
             stop.set()
@@ -195,7 +195,7 @@ def players(n: int, drive_s: float, domain_base: int, tmp: Path, publish_period:
         overruns.append(c["counters"]["realtime_overruns"])
         sim_s.append(c.get("time_s", c.get("final", {}).get("time_s", 0.0)))
     return {"players": n, "overruns": overruns, "machine_cpu_s_per_wall_s": measured["machine"],
-            "game_cpu_s_per_wall_s": measured["game"], "by_kind": measured["by_kind"], "loadavg_before": load0, "wall_s": measured["wall"]}
+            "game_cpu_s_per_wall_s": measured["game"], "by_kind": measured["by_kind"], "rss_mb": measured["rss_mb"], "loadavg_before": load0, "wall_s": measured["wall"]}
 
 
 def _kind(pid: int, server_pid: int) -> str:
@@ -230,6 +230,20 @@ def _tree_cpu_s(root: int) -> dict:
                 keep.add(c)
                 frontier.append(c)
     return {p: cpu[p] for p in keep if p in cpu}
+
+
+def _rss_mb_by_kind(pids, server_pid: int) -> dict:
+    """Resident memory [MiB] of the game's processes, summed by kind."""
+    out = {}
+    for pid in pids:
+        try:
+            with open(f"/proc/{pid}/statm") as f:
+                rss = int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+        except OSError:
+            continue
+        k = _kind(pid, server_pid)
+        out[k] = out.get(k, 0.0) + rss
+    return out
 
 
 def _cpu_s() -> float:
@@ -273,6 +287,7 @@ def main(argv=None) -> None:
                   f"{r['machine_cpu_s_per_wall_s']:.2f} of {cores} cores (load average before {r['loadavg_before']:.1f})",
                   flush=True)
             print("    cores by process: " + ", ".join(f"{k} {v:.2f}" for k, v in sorted(r["by_kind"].items())), flush=True)
+            print("    resident memory: " + ", ".join(f"{k} {v:.0f} MiB" for k, v in sorted(r["rss_mb"].items())), flush=True)
 
 
 if __name__ == "__main__":
