@@ -154,7 +154,8 @@ def test_play_the_flat_level_in_chromium(browser, game, tmp_path):
     # The sim's very last publication (at the stop after the finish) may miss the bag; the page may
     # have shown it: only that one sample may be after the recorded ones.
     after = [s for s in shown if s["step"] > steps[-1]]
-    assert len(after) <= 1 and all(s["step"] == steps[-1] + 8 for s in after), (after, steps[-1])
+    every = steps[1] - steps[0]                 # the publication period in steps (0.02 s of sim time)
+    assert len(after) <= 1 and all(s["step"] == steps[-1] + every for s in after), (after, steps[-1])
     shown = [s for s in shown if s["step"] <= steps[-1]]
     assert len(shown) > 20
     for s in shown:

@@ -7,6 +7,7 @@ import shutil
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from eco_driver.bag.reader import decoder, read_bag
@@ -57,7 +58,10 @@ def test_the_gym_env_scores_the_same_drive_the_same(bags):
     while not done:
         c = f.command(env.ctx.time_ns, env.ctx.get("body.speed_m_s"),
                       env.ctx.get("drivetrain.engine_speed_rad_s"))
-        _, _, term, trunc, info = env.step(env.action(c.throttle, c.brake, c.gear))
+        # the follower's command as its node publishes it (float64), not rounded to the float32
+        # of env.action: a brake of 0.018208472158652796 would become 0.018208472058176994
+        action = np.array([c.throttle, c.brake, c.gear / env.top_gear], dtype=np.float64)
+        _, _, term, trunc, info = env.step(action)
         done = term or trunc
     bag = score_bag(bags["follower"], ASSIGNMENT, verify=False).score
     assert info["parts"]["fuel_l"] == pytest.approx(bag["fuel_l"], rel=1e-9)
@@ -99,8 +103,11 @@ def _copy_bag(src, dst, change):
 
 
 def test_a_doctored_message_is_rejected_by_the_resimulation(bags, tmp_path):
+    from eco_sim.assignments import load_assignment
+    at_30_s = 30_000_000_000 // load_assignment(ASSIGNMENT).load_scenario().step_ns
+
     def less_fuel(topic, msg, step):
-        if topic == "/dashboard" and step == 12000:
+        if topic == "/dashboard" and step == at_30_s:
             msg.fuel_used_l *= 0.5
             return True
         return False

@@ -286,6 +286,11 @@ class TransientSlipTyreBlock(DynamicBlock):
         self._c_low = tyre.low_speed_damping_n_s_m
         self._v_low = tyre.low_speed_damping_fade_m_s
         self._c_rest = tyre.standstill_damping_n_s_m
+        # eq 8's factors for :meth:`force_output` (F_z D once: the product eq 8 forms first)
+        self._b = tyre.magic_formula_b
+        self._c = tyre.magic_formula_c
+        self._e = tyre.magic_formula_e
+        self._fz_d = self.normal_force_n * tyre.magic_formula_d
         self.body = body
         if body is not None:
             self.input_ports = TransientSlipTyreBlock.input_ports + ("gradient_rad",)
@@ -347,12 +352,15 @@ class TransientSlipTyreBlock(DynamicBlock):
     def output(self, t_s, x, u, mode):
         """F_w = clamp(F_z MF(k) + F_d, ±F_z D), r F_w and k, of the state advanced to ``t_s``."""
         if u is None:       # initialisation (§6.3), no inputs yet: the initial state
-            k, f_d = mode.slip_ratio, mode.damping_force_n
-        else:
-            k, f_d = self.advanced(t_s, u, mode)
-        p = self.tyre
-        f = magic_formula(k, self.normal_force_n, p.magic_formula_b, p.magic_formula_c,
-                          p.magic_formula_d, p.magic_formula_e) + f_d
+            return self.force_output(mode.slip_ratio, mode.damping_force_n)
+        k, f_d = self.advanced(t_s, u, mode)
+        return self.force_output(k, f_d)
+
+    def force_output(self, k, f_d):
+        """(F_w, r F_w, k) of the state (k, F_d): F_w = clamp(F_z MF(k) + F_d, ±F_z D), eq 8
+        written out (:func:`magic_formula`, the same operations)."""
+        bk = self._b * k
+        f = self._fz_d * sin(self._c * atan(bk - self._e * (bk - atan(bk)))) + f_d
         lim = self.force_limit_n
         f = lim if f > lim else (-lim if f < -lim else f)
         return (f, self._r * f, k)
