@@ -12,7 +12,10 @@ player K (0..N−1) has a node ``eco_game`` of its own in DDS domain ``D + K`` (
 default ``ROS_DOMAIN_ID``), and each drive its own sim and recorder in that domain
 (:mod:`eco_driver.game.drive`): the players never share a topic. The node subscribes to
 ``/dashboard`` and ``/vehicle/state`` and publishes the player's ``eco_msgs/PedalDemand`` on
-``/driver/pedal_demand`` — on every input from the page and 20 times a second — like any driver.
+``/driver/pedal_demand`` — on every change of the input from the page and 20 times a second — like any driver.
+One thread serves every player's node (:class:`RosPoller`: it takes their messages every 10 ms
+and hands the event loop all the states of a poll at once), so a player costs the server its
+messages, not an executor of its own.
 
 Safe stop (the teleops' rules): no input from the page for ``--watchdog-s`` of sim time (the page
 sends its pedals at least 20 times a second) → throttle 0, full brake; a closed page → throttle 0,
@@ -44,10 +47,10 @@ from pathlib import Path
 import yaml
 
 from eco_driver.command import PedalCommand, Watchdog
-from eco_driver.game import protocol
-from eco_driver.game.drive import DriveProcesses, run_tool, score_bag, write_json
+from eco_driver.game import protocol, reference_bag
+from eco_driver.game.drive import DriveProcesses, run_tool, score_bag, stop_process, write_json
 from eco_driver.game.leaderboard import Leaderboard
-from eco_driver.game.levels import (GEAR_SETS, Level, Setup, drive_scenario, load_levels, load_pars,
+from eco_driver.game.levels import (GEAR_SETS, Level, Setup, drive_scenario, levels_dir, load_levels, load_pars,
                                     vehicle_presets)
 from eco_driver.game.rules import DriveTracker
 from eco_driver.nodes.params import repo_root
@@ -57,25 +60,95 @@ NS_PER_S = 1_000_000_000
 log = logging.getLogger("eco-game")
 
 
-class PlayerNode:
-    """The ROS side of one player: a node in its own context (its DDS domain), spun in a thread."""
+POLL_PERIOD_S = 0.01
+"""How often the ROS thread takes the players' new messages [s, wall]: at most this much latency."""
+TICK_PERIOD_S = 0.05
+"""The pedals are re-published at least this often during a drive (20 Hz, as the teleops) [s, wall]."""
 
-    def __init__(self, domain_id: int, on_state, watchdog_s: float):
+
+class RosPoller:
+    """The one thread that serves every player's node: each :data:`POLL_PERIOD_S` it takes the
+    messages that have arrived on their subscriptions (rclpy's ``take_message``, as an executor
+    does, without an executor's wait set rebuilt per player and per message) and runs their
+    20 Hz pedal re-publication."""
+
+    def __init__(self, loop):
+        self.loop = loop
+        self.outbox = []                # (function, args) for the event loop, handed over once a poll
+        self.nodes: list["PlayerNode"] = []
+        self.lock = threading.Lock()
+        self.stopped = threading.Event()
+        self.thread = threading.Thread(target=self._run, name="eco-game-ros", daemon=True)
+        self.thread.start()
+
+    def add(self, node: "PlayerNode") -> None:
+        with self.lock:
+            self.nodes.append(node)
+
+    def post(self, fn, *args) -> None:
+        """Run ``fn(*args)`` in the event loop after this poll (one wake-up of the loop per poll
+        for all players, not one per message)."""
+        self.outbox.append((fn, args))
+
+    @staticmethod
+    def _run_posted(batch):
+        for fn, args in batch:
+            fn(*args)
+
+    def _run(self):
+        while not self.stopped.is_set():
+            t0 = time.monotonic()
+            with self.lock:
+                nodes = list(self.nodes)
+            for n in nodes:
+                try:
+                    n.poll(t0)
+                except Exception as e:      # a context shut down under the take: that player is closing
+                    if not n.closed:
+                        log.error("player node in domain %d: %s", n.domain_id, e)
+            if self.outbox:
+                batch, self.outbox = self.outbox, []
+                try:
+                    self.loop.call_soon_threadsafe(self._run_posted, batch)
+                except RuntimeError:        # the loop has closed: the game is stopping
+                    pass
+            self.stopped.wait(max(0.0, POLL_PERIOD_S - (time.monotonic() - t0)))
+
+    def close(self):
+        self.stopped.set()
+        self.thread.join(timeout=2)
+
+
+def _take_all(sub):
+    """Every message waiting on ``sub``, oldest first."""
+    out = []
+    with sub.handle:
+        while True:
+            r = sub.handle.take_message(sub.msg_type, sub.raw)
+            if r is None:
+                return out
+            out.append(r[0])
+
+
+class PlayerNode:
+    """The ROS side of one player: a node in its own context (its DDS domain), polled by the
+    game's :class:`RosPoller`."""
+
+    def __init__(self, domain_id: int, on_state, watchdog_s: float, poller: RosPoller):
         import rclpy
         from eco_msgs.msg import Dashboard, PedalDemand, VehicleState
-        from rclpy.executors import SingleThreadedExecutor
         from rclpy.node import Node
         from rclpy.signals import SignalHandlerOptions
 
         from eco_driver.nodes.common import COMMAND_QOS, PEDAL_DEMAND_TOPIC, STATE_QOS
 
+        self.domain_id = domain_id
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
         self.node = Node("eco_game", context=self.context)
         self.pub = self.node.create_publisher(PedalDemand, PEDAL_DEMAND_TOPIC, COMMAND_QOS)
-        self.node.create_subscription(Dashboard, "/dashboard", self._on_dashboard, STATE_QOS)
-        self.node.create_subscription(VehicleState, "/vehicle/state", self._on_vehicle, STATE_QOS)
-        self.node.create_timer(0.05, self._tick)
+        self.dashboard_sub = self.node.create_subscription(Dashboard, "/dashboard", lambda m: None, STATE_QOS)
+        self.vehicle_sub = self.node.create_subscription(VehicleState, "/vehicle/state", lambda m: None, STATE_QOS)
         self.on_state = on_state
         self.lock = threading.Lock()
         self.command = PedalCommand().safe_stop()
@@ -86,17 +159,28 @@ class PlayerNode:
         self.step = 0
         self.positions: dict[int, tuple[float, float]] = {}
         self.position = (0.0, 0.0)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self.thread = threading.Thread(target=self._spin, name=f"eco-game-domain-{domain_id}", daemon=True)
-        self.thread.start()
+        self.waiting = []              # dashboards whose /vehicle/state of the same step is not in yet
+        self.next_tick = 0.0
+        self.last_sent = None          # the command published last (the page repeats it 40 times a second)
+        poller.add(self)
 
-    def _spin(self):
-        try:
-            while self.context.ok():
-                self.executor.spin_once(timeout_sec=0.1)
-        except Exception:       # the context was shut down under the wait
-            pass
+    def poll(self, now: float) -> None:
+        if self.closed:
+            return
+        for msg in _take_all(self.vehicle_sub):
+            self._on_vehicle(msg)
+        held, self.waiting = self.waiting, []
+        for msg in held:                # waited one poll for its position: goes now in any case
+            self._on_dashboard(msg)
+        fresh = _take_all(self.dashboard_sub)
+        for i, msg in enumerate(fresh):
+            if i == len(fresh) - 1 and int(msg.step) not in self.positions:
+                self.waiting = [msg]    # its /vehicle/state may come with the next poll
+                break
+            self._on_dashboard(msg)
+        if now >= self.next_tick:
+            self.next_tick = now + TICK_PERIOD_S
+            self._tick()
 
     def _on_vehicle(self, msg):
         self.positions[int(msg.step)] = (float(msg.position_m), float(msg.speed_m_s))
@@ -116,6 +200,7 @@ class PlayerNode:
         if self.closed:
             return
         self.pub.publish(pedal_demand(cmd, self.step, self.t_ns))
+        self.last_sent = cmd
 
     def _tick(self):
         with self.lock:
@@ -128,7 +213,7 @@ class PlayerNode:
         with self.lock:
             self.command = cmd
             self.watchdog.feed(self.t_ns)
-            if self.active:
+            if self.active and cmd != self.last_sent:     # a change at once; the same again at the tick
                 self._publish(cmd)
 
     def begin(self):
@@ -153,12 +238,11 @@ class PlayerNode:
             pass
         with self.lock:
             self.closed = True
-        self.context.try_shutdown()
-        self.thread.join(timeout=2)
         try:
             self.node.destroy_node()
         except Exception:
             pass
+        self.context.try_shutdown()
 
 
 class Player:
@@ -170,11 +254,12 @@ class Player:
         self.domain_id = domain_id
         self.loop = game.loop
         self.ws = None
+        self.outq: asyncio.Queue | None = None
         self.rate = protocol.RateLimit()
         self.dropped = {k: 0 for k in protocol.DROP_KINDS}
         self.drive = None
         self.name = "player"
-        self.node = PlayerNode(domain_id, self._state_from_ros, game.args.watchdog_s)
+        self.node = PlayerNode(domain_id, self._state_from_ros, game.args.watchdog_s, game.poller)
         self.env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id))
 
     # -- ROS thread → page -------------------------------------------------------------------
@@ -198,7 +283,7 @@ class Player:
                  "penalties": tracker.penalties, "red_lights": len(tracker.red_lights),
                  "speeding_s": round(tracker.speeding_s, 2), "finished": tracker.finished,
                  "wall_ms": time.time() * 1000.0}
-        self.loop.call_soon_threadsafe(self._push_state, state, tracker.finished)
+        self.game.poller.post(self._push_state, state, tracker.finished)
 
     def _push_state(self, state, finished):
         d = self.drive
@@ -208,20 +293,20 @@ class Player:
             d["phase"] = "driving"
             self.send({"type": "drive", "phase": "driving", "level": d["level"].name})
         self.send(state)
-        if finished and d["phase"] == "driving":
-            d["phase"] = "finishing"
-            asyncio.ensure_future(self.finish_drive("finished"))
 
     def send(self, obj):
-        ws = self.ws
-        if ws is not None and not ws.closed:
-            asyncio.ensure_future(self._send(ws, obj))
+        ws, q = self.ws, self.outq
+        if ws is not None and not ws.closed and q is not None:
+            q.put_nowait(json.dumps(obj, allow_nan=False))
 
-    async def _send(self, ws, obj):
-        try:
-            await ws.send_str(json.dumps(obj, allow_nan=False))
-        except (ConnectionError, RuntimeError):
-            pass
+    async def sender(self, ws, q: asyncio.Queue):
+        """The page's messages, in order, by one task per connection (not a task per message)."""
+        while True:
+            text = await q.get()
+            try:
+                await ws.send_str(text)
+            except (ConnectionError, RuntimeError):
+                pass
 
     # -- page → ROS -------------------------------------------------------------------------
     def handle(self, text) -> None:
@@ -280,11 +365,16 @@ class Player:
         scenario = drive_scenario(level, setup)
         (folder / "scenario.yaml").write_text(yaml.safe_dump(scenario, sort_keys=False))
         procs = DriveProcesses(folder, self.env, game.params_file, game.args.realtime, game.args.publish_period,
-                               game.args.record)
+                               game.args.record, finish_m=level.finish_m)
         self.drive = {"id": drive_id, "phase": "starting", "level": level, "setup": setup, "name": name,
                       "folder": folder, "procs": procs, "tracker": DriveTracker(level),
                       "top_gear": len(scenario["vehicle_overrides"]["gearbox.gear_ratios"])}
-        ghosts = {"reference": game.pars.get(level.name, {}).get("ghost", [])}
+        ghosts = {}
+        reference = reference_bag.load_ghost(game.data, level, game.pars.get(level.name))
+        if reference is not None:
+            ghosts["reference"] = reference
+        else:
+            game.record_reference(level)        # for the next attempt
         best = game.board.best_drive(name, level.name)
         if best and (game.data / "drives" / best / "ghost.json").exists():
             ghosts["best"] = json.loads((game.data / "drives" / best / "ghost.json").read_text())
@@ -305,17 +395,21 @@ class Player:
                  level.name, self.domain_id)
 
     async def _watch_sim(self, d):
-        """The sim ended by itself (the level's time limit): finish the drive."""
+        """The sim ended the drive by itself (the finish line or the time limit): score it."""
         await d["procs"].sim.wait()
         if d["phase"] in ("starting", "driving"):
             d["phase"] = "finishing"
-            await self.finish_drive("time limit")
+            await self.finish_drive("finished" if d["tracker"].finished else "time limit")
 
     async def finish_drive(self, why: str):
         d = self.drive
         game = self.game
         self.node.safe_stop(keep_active=True)
-        await d["procs"].stop()
+        if why == "abandoned":
+            await d["procs"].stop()
+        elif not await d["procs"].finish():
+            log.warning("player %d: drive %s: the sim did not end by itself (exit status %s)", self.index,
+                        d["id"], d["procs"].sim.returncode)
         self.node.safe_stop()
         if why == "abandoned":
             d["phase"] = "done"
@@ -323,17 +417,20 @@ class Player:
             return
         self.send({"type": "verifying", "id": d["id"]})
         bag = d["procs"].bag
-        (rc, verdict, err), _ = await asyncio.gather(          # two processes: two cores
-            run_tool(self.env, "eco-bag", "verify", str(bag)),
+        # eco-bag verify's re-simulation, which also gives the drive's ghost (eco_driver.game.ghost);
+        # the plot beside it: two processes, two cores
+        (rc, verdict, err), _ = await asyncio.gather(
+            run_tool(self.env, sys.executable, "-m", "eco_driver.game.ghost", str(bag),
+                     "-o", str(d["folder"] / "ghost.json")),
             run_tool(self.env, "eco-bag", "plot", str(bag), "-o", str(d["folder"] / "plot.png")))
+        verdict = verdict.splitlines()[0] if verdict else f"not verified: {err[-300:]}"
         level = d["level"]
         par = game.pars.get(level.name, {}).get("fuel_l")
         try:
-            result, ghost = await asyncio.get_running_loop().run_in_executor(None, score_bag, bag, level, par)
+            result, _ = await asyncio.get_running_loop().run_in_executor(None, score_bag, bag, level, par)
         except Exception as e:
             log.error("player %d: scoring %s failed: %s", self.index, d["id"], e)
-            result, ghost = {"finished": False, "score": 0, "error": str(e)}, []
-        write_json(d["folder"] / "ghost.json", ghost)
+            result = {"finished": False, "score": 0, "error": str(e)}
         entry = dict(result, name=d["name"], drive=d["id"], level=level.name, setup=asdict(d["setup"]),
                      verdict=verdict, date=datetime.now(timezone.utc).isoformat(timespec="seconds"))
         admitted = game.board.admit(level.name, entry, rc == 0 and verdict.startswith("identical"))
@@ -371,7 +468,38 @@ class Game:
         self.board = Leaderboard(self.data / "leaderboard.json")
         self.params_file = repo_root() / "config" / "ros" / "eco_sim.yaml"
         base = args.domain_base
+        self.poller = RosPoller(loop)
         self.players = [Player(self, k, base + k) for k in range(args.players)]
+        self.reference_env = dict(os.environ, ROS_DOMAIN_ID=str(args.reference_domain))
+        self.reference_lock = asyncio.Lock()
+        self.reference_pending: set[str] = set()
+        self.reference_proc = None
+
+    def record_reference(self, level: Level) -> None:
+        """Record the reference driver's drive of ``level`` in the background (one at a time, in
+        the reference DDS domain) unless it is under way: its ghost is there for the next attempt."""
+        if level.name in self.reference_pending or self.pars.get(level.name) is None:
+            return
+        self.reference_pending.add(level.name)
+
+        async def go():
+            try:
+                async with self.reference_lock:
+                    log.info("recording the eco reference driver's drive of %s (domain %d) for its ghost",
+                             level.name, self.args.reference_domain)
+                    proc = self.reference_proc = await asyncio.create_subprocess_exec(
+                        sys.executable, "-m", "eco_driver.game.par", "--bags", level.name, "--data", str(self.data),
+                        "--folder", str(self.args.levels or levels_dir()), stdout=asyncio.subprocess.PIPE,
+                        stderr=asyncio.subprocess.STDOUT, env=self.reference_env,
+                        preexec_fn=lambda: os.nice(10))     # after the players' real-time sims
+                    out, _ = await proc.communicate()
+                    text = out.decode(errors="replace").strip().splitlines()
+                    (log.info if proc.returncode == 0 else log.error)(
+                        "reference drive of %s: %s", level.name, text[-1] if text else proc.returncode)
+            finally:
+                self.reference_proc = None
+                self.reference_pending.discard(level.name)
+        asyncio.ensure_future(go())
 
     def unlocked(self, name: str) -> list[str]:
         if self.args.unlock_all:
@@ -405,6 +533,9 @@ class Game:
             if d is not None and d["phase"] in ("starting", "driving", "finishing"):
                 p.node.safe_stop()
                 await d["procs"].stop()
+        if self.reference_proc is not None:          # a reference drive being recorded: stopped, not cached
+            await stop_process(self.reference_proc, signal.SIGINT, 30)
+        self.poller.close()
         for p in self.players:
             p.node.close()
 
@@ -439,6 +570,8 @@ def make_app(game: Game):
             raise web.HTTPConflict(text=f"player {k} already has a page open")
         ws = web.WebSocketResponse(max_msg_size=64 * 1024, heartbeat=10.0)
         await ws.prepare(request)
+        player.outq = asyncio.Queue()
+        sender = asyncio.ensure_future(player.sender(ws, player.outq))
         player.ws = ws
         player.send(game.hello(player))
         try:
@@ -453,6 +586,7 @@ def make_app(game: Game):
         finally:
             if player.ws is ws:
                 await player.disconnect()
+            sender.cancel()
         return ws
 
     app = web.Application(client_max_size=64 * 1024)
@@ -480,6 +614,9 @@ def parse_args(argv):
     p.add_argument("--record", choices=("all", "game"), default="all",
                    help="topics each drive records: all of the sim's (default) or only what the game, "
                         "the plot and verify need (/clock, /dashboard, /vehicle/state, the pedals, the config)")
+    p.add_argument("--reference-domain", type=int, default=None,
+                   help="DDS domain of the eco reference driver's recorded drives (the ghosts; default: "
+                        "the one after the players')")
     p.add_argument("--unlock-all", action="store_true",
                    help="every level open from the start (a teacher's choice; default: beat the par to unlock)")
     p.add_argument("--watchdog-s", type=float, default=0.5,
@@ -489,6 +626,10 @@ def parse_args(argv):
         args.domain_base = int(os.environ.get("ROS_DOMAIN_ID", "0") or 0)
     if not 1 <= args.players or args.domain_base + args.players - 1 > 232 or args.domain_base < 0:
         p.error(f"--players {args.players} from domain {args.domain_base}: domains must stay in 0..232")
+    if args.reference_domain is None:
+        args.reference_domain = args.domain_base + args.players
+    if not 0 <= args.reference_domain <= 232:
+        p.error(f"--reference-domain {args.reference_domain}: expected 0..232")
     if not (0 < args.publish_period <= 0.05):
         p.error("--publish-period: expected 0 < S <= 0.05 (the page updates at 20 Hz or more)")
     if not 0 < args.realtime <= 10:
