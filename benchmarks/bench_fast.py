@@ -99,9 +99,9 @@ def batch(n: int, n_sweep: int, workers: int) -> dict:
         client, cluster = start_client(workers, None)
         try:
             client.run(lambda: __import__("eco_sim.fast.batch"))
-            warm = [client.submit(run_variant, sweep[0], "numba", pure=False)
-                    for _ in range(workers)]
-            [f.result() for f in warm]                       # every worker's kernel loaded
+            # every worker's kernel loaded (client.run reaches each worker; submitted warm-up
+            # tasks may all land on one worker and leave another to load during the timing)
+            client.run(run_variant, sweep[0], "numba")
             t0 = time.perf_counter()
             futures = [client.submit(run_variant, v, "numba", pure=False) for v in sweep]
             done = [f.result() for f in as_completed(futures)]
