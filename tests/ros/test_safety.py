@@ -15,7 +15,7 @@ from types import SimpleNamespace
 import pytest
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
-from eco_msgs.msg import Dashboard, PedalDemand
+from eco_msgs.msg import Dashboard, EngineState, PedalDemand
 from eco_msgs.srv import ResetSim, SetPaused, SetRate, StepSim
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -174,8 +174,9 @@ def driving(ros, name):
 
 
 def watch(ros, n):
-    seen = SimpleNamespace(applied=[], dash=[], diag=[])
+    seen = SimpleNamespace(applied=[], dash=[], diag=[], engine=[])
     n.create_subscription(PedalDemand, "/driver/pedal_applied", seen.applied.append, QOS)
+    n.create_subscription(EngineState, "/engine/state", seen.engine.append, QOS)
     n.create_subscription(Dashboard, "/dashboard", seen.dash.append, QOS)
     n.create_subscription(DiagnosticArray, "/diagnostics", seen.diag.append, QOS)
     return seen
@@ -287,7 +288,8 @@ def test_a_driver_node_parameter_names_the_one_who_drives(rt, ros, tmp_path):
 def test_no_demand_for_input_timeout_s_brakes_the_car_until_the_driver_is_back(rt, ros, tmp_path):
     """A free run whose driver went quiet (kill -9 of the teleop): after input_timeout_s (1 s) of
     sim time without a demand the sim applies zero throttle and full brake (as /dashboard shows),
-    counts it and says so in /diagnostics; the next demand drives again."""
+    counts it and says so in /diagnostics and on /dashboard (``input_timeout_active``,
+    ``input_timeouts``); the next demand drives again."""
     summary = tmp_path / "timeout.json"
     sim = rt.start_sim("--scenario", rt.SHORT, "--external-driver", "--paused", summary=summary)
     try:
@@ -304,6 +306,12 @@ def test_no_demand_for_input_timeout_s_brakes_the_car_until_the_driver_is_back(r
         assert (dash[1000].throttle, dash[1000].brake) == (0.8, 0.0)
         assert (dash[1020].throttle, dash[1020].brake) == (0.0, 1.0)
         assert (dash[1500].throttle, dash[1500].brake) == (0.0, 1.0)
+        shown = {k: (dash[k].input_timeout_active, dash[k].input_timeouts) for k in (1000, 1020, 1500)}
+        assert shown == {1000: (False, 0), 1020: (True, 1), 1500: (True, 1)}
+        ros.spin_until(lambda: any(e.step == 1500 for e in seen.engine), "/engine/state at 1.5 s")
+        engine = next(e for e in seen.engine if e.step == 1500)    # the same ports as /engine/state
+        assert (dash[1500].idle_control_active, dash[1500].accessory_torque_nm) == \
+            (engine.idle_control_active, engine.accessory_torque_nm)
         diag = [{kv.key: kv.value for kv in m.status[0].values} for m in seen.diag]
         at_1s = [(d["input_timeout"], d["input_timeouts"]) for d in diag if d["step"] == "1000"]
         assert at_1s == [("no", "0"), ("braking", "1")]     # the period's, then the timeout's
@@ -313,6 +321,7 @@ def test_no_demand_for_input_timeout_s_brakes_the_car_until_the_driver_is_back(r
         ros.spin_until(lambda: any(d.step == 1520 for d in seen.dash), "the state at 1.52 s")
         d = next(d for d in seen.dash if d.step == 1520)
         assert (d.throttle, d.brake) == (0.2, 0.0)
+        assert (d.input_timeout_active, d.input_timeouts) == (False, 1)
         ros.spin_until(lambda: last_diagnostics(seen)["input_timeout"] == "no", "no timeout")
         ros.call(n, SetPaused, "/eco_sim/set_paused", paused=False)
         code, out = rt.finish(sim, 60)
@@ -352,15 +361,12 @@ def test_a_reset_starts_the_counters_from_zero(rt, ros, tmp_path):
     assert c["rejected_non_finite"] == 0 and c["rejected_unknown_gear"] == 0
 
 
-@pytest.mark.xfail(strict=False, reason="seen in a full run on a fresh clone: neither sim saw the "
-                   "other's /clock publisher within 20 s (the second neither refused nor warned); "
-                   "passes alone; under investigation")
 def test_a_second_simulator_on_the_domain_refuses_to_start_and_the_first_warns(rt, ros, tmp_path):
-    """The second sim refuses to start (exit 2) when discovery shows it the first before its
-    step 0 (GRAPH_SETTLE_S); if discovery is slower than that on a loaded machine, it starts and
-    logs the other loudly instead, and then the first logs the second as an error too. (A second
-    sim that refuses within GRAPH_SETTLE_S is not always seen by the first: its graph check runs
-    once a second.)"""
+    """Of two sims on one domain the one that started later gives way, whichever sees the other
+    first (each announces itself on /eco_sim/presence): it refuses to start (exit 2) when it
+    hears of the first before its step 0, and the first logs it as an error; if discovery is
+    slower than that (a loaded machine), it starts and both log the other as an error. The first
+    never refuses (before: seen in its own start-up, the second made it refuse)."""
     import subprocess
 
     first = rt.start_sim("--scenario", rt.SHORT, "--paused", "--duration", "0")
@@ -376,7 +382,7 @@ def test_a_second_simulator_on_the_domain_refuses_to_start_and_the_first_warns(r
             second.send_signal(signal.SIGTERM)
             out2, _ = second.communicate(timeout=30)
             code2 = None
-        settle(ros, 1.5)                          # the first looks at the graph once a second
+        settle(ros, 0.5)
         first.send_signal(signal.SIGTERM)
         code1, out1 = rt.finish(first, 30)
     finally:
@@ -384,14 +390,29 @@ def test_a_second_simulator_on_the_domain_refuses_to_start_and_the_first_warns(r
         if second is not None:
             rt.stop(second)
     assert "Traceback" not in out2
+    assert code1 == 0, out1                       # the first one runs on
     if code2 is None:                             # started: then it said so loudly
-        assert "ANOTHER SIMULATOR on ROS_DOMAIN_ID" in out2, out2
+        assert "ANOTHER SIMULATOR on ROS_DOMAIN_ID" in out2 and "before this one" in out2, out2
     else:
         assert code2 == 2, out2
         assert "another simulator is running on ROS_DOMAIN_ID" in out2
-    assert code1 == 0, out1
-    if code2 is None:
-        assert "ANOTHER SIMULATOR on ROS_DOMAIN_ID" in out1
+        assert "1 started before this one" in out2, out2
+    assert "ANOTHER SIMULATOR on ROS_DOMAIN_ID" in out1 and "after this one" in out1, out1
+
+
+def test_the_earlier_of_two_announced_simulators_is_the_one_that_runs():
+    """The order of two sims: their start time, the run id breaking a tie, so exactly one of
+    them gives way; anything that is not an announcement is ignored."""
+    from eco_sim.executor.presence import Announcement
+
+    a = Announcement("aa", 1_000, 1, "/eco_sim")
+    b = Announcement("bb", 2_000, 2, "/eco_sim")
+    tie = Announcement("ab", 1_000, 3, "/eco_sim")
+    assert a.order < b.order and a.order < tie.order and not tie.order < a.order
+    assert Announcement.from_json(b.to_json()) == b
+    for bad in ("", "{}", "[1]", '{"run_id": "x", "started_unix_ns": "soon", "pid": 1, '
+                '"node": "/n"}'):
+        assert Announcement.from_json(bad) is None
 
 
 def test_services_answer_during_a_long_step_request_and_refuse_out_of_range(rt, ros, tmp_path):
@@ -489,9 +510,6 @@ def test_the_drivers_end_cleanly_on_sigterm_and_sigint_within_a_second(rt, ros, 
         assert took_s < EXIT_BOUND_S, (module, f"{took_s:.2f} s")
 
 
-@pytest.mark.xfail(strict=False, reason="passes alone every time; after other tests in one "
-                   "session the follower has been seen to wait > 30 s for /vehicle/state to "
-                   "leave its graph (under investigation)")
 def test_the_cycle_follower_notices_a_sim_that_is_gone(rt, ros, tmp_path):
     summary = tmp_path / "follower.json"
     sim = rt.start_sim("--scenario", rt.SHORT, "--external-driver", "--realtime", "1",
@@ -513,6 +531,34 @@ def test_the_cycle_follower_notices_a_sim_that_is_gone(rt, ros, tmp_path):
     assert code == 1, out
     assert "the simulator has gone" in out and "Traceback" not in out
     assert "drive summary" in out and summary.is_file()
+
+
+def test_the_cycle_follower_notices_a_sim_that_stopped_answering(rt, ros, tmp_path):
+    """A sim frozen by SIGSTOP stays in the ROS graph until its DDS lease runs out (20 s); the
+    follower takes it as gone after SIM_SILENT_S (10 s) without a message from it."""
+    from eco_driver.nodes.cycle_follower import SIM_SILENT_S
+
+    sim = rt.start_sim("--scenario", rt.SHORT, "--external-driver", "--realtime", "1",
+                       "--duration", "0")
+    follower = start_node(rt, "cycle_follower")
+    try:
+        n = ros.node("test_graph")
+        applied = []
+        n.create_subscription(PedalDemand, "/driver/pedal_applied", applied.append, QOS)
+        ros.spin_until(lambda: publishes_demands(n, "eco_cycle_follower"), "the follower")
+        ros.spin_until(lambda: len(applied) > 1, "the sim applies the follower's commands")
+        t0 = time.monotonic()
+        sim.send_signal(signal.SIGSTOP)
+        code, out = rt.finish(follower, 60)
+        took_s = time.monotonic() - t0
+    finally:
+        if sim.poll() is None:
+            sim.send_signal(signal.SIGCONT)
+        rt.stop(follower)
+        rt.stop(sim)
+    assert code == 1, out
+    assert f"nothing from it for {SIM_SILENT_S:g} s of wall time" in out, out
+    assert SIM_SILENT_S <= took_s < SIM_SILENT_S + 5.0, f"{took_s:.1f} s"
 
 
 def test_with_a_scenario_the_params_files_differing_component_values_are_named(rt, tmp_path):

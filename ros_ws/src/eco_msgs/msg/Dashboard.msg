@@ -26,3 +26,9 @@ float64 elapsed_s          # sim time elapsed since the last reset [s]
 uint8 engine_state         # as EngineState: 0 stalled, 1 running, 2 stop-start off, 3 cranking [1]
 bool fuel_cut_active       # overrun fuel cut-off active (no fuel while coasting in gear) [bool]
 int8 recommended_gear      # gear-shift indicator: the gear of least fuel for the power given now [1]
+bool idle_control_active   # the idle controller opens the throttle beyond the pedal (as EngineState) [bool]
+float64 accessory_torque_nm # torque the accessories take from the crankshaft (as EngineState) [N·m]
+# Free run with an external driver: no demand from it for input_timeout_s of sim time gives zero
+# throttle and the configured brake until it sends again (always false / 0 otherwise).
+bool input_timeout_active  # the input timeout's brake holds the car [bool]
+uint32 input_timeouts      # input timeouts since the start or the last reset [1]

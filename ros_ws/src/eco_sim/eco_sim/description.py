@@ -45,7 +45,8 @@ from eco_sim.models.engine import G_PER_KG, EngineBlock, EngineControlBlock, Fue
 from eco_sim.models.road import RoadBlock
 from eco_sim.models.shift_indicator import ShiftIndicatorBlock
 from eco_sim.models.tyre import SteadySlipTyreBlock, TransientSlipTyreBlock
-from eco_sim.models.vehicle import DRIVER_PORTS, AppliedPedalsBlock, ignition_block
+from eco_sim.models.vehicle import (DRIVER_PORTS, AppliedPedalsBlock, InputTimeoutBlock,
+                                    ignition_block)
 from eco_sim.models.vehicle_dynamics import VehicleDynamicsBlock
 
 DRIVER_BLOCK = "driver"
@@ -298,7 +299,8 @@ SIM = Subsystem(
     node="eco_sim", doc="the simulator's own node: clock, odometry, joints, dashboard, diagnostics",
     sections={},
     blocks=lambda s: [DashboardBlock("dashboard", s.vehicle.engine.fuel_density_kg_l,
-                                     s.vehicle.body.initial_position_m)],
+                                     s.vehicle.body.initial_position_m),
+                      InputTimeoutBlock("input_timeout")],
     connections={"dashboard.speed_m_s": "body.speed_m_s",
                  "dashboard.throttle_demand": "driver.throttle_demand",
                  "dashboard.brake_pedal": "driver.brake_pedal",
@@ -340,17 +342,24 @@ SIM = Subsystem(
             "distance_m": "dashboard.distance_m", "average_l_100km": "dashboard.average_l_100km",
             "average_mpg": "dashboard.average_mpg", "elapsed_s": "dashboard.elapsed_s",
             "engine_state": "ecu.engine_state", "fuel_cut_active": "ecu.fuel_cut_active",
-            "recommended_gear": "shift_indicator.recommended_gear"},
+            "recommended_gear": "shift_indicator.recommended_gear",
+            "idle_control_active": "engine.idle_control_active",
+            "accessory_torque_nm": "engine.accessory_torque_nm",
+            "input_timeout_active": "input_timeout.active",
+            "input_timeouts": "input_timeout.count"},
             kinds={"gear": "int", "engine_state": "int", "fuel_cut_active": "bool",
-                   "recommended_gear": "int"},
+                   "recommended_gear": "int", "idle_control_active": "bool",
+                   "input_timeout_active": "bool", "input_timeouts": "int"},
             content="speed, rpm, gear, pedals, fuel rate, instantaneous and average L/100 km and "
                     "US mpg, fuel used, distance, elapsed, engine state, fuel cut-off, "
-                    "recommended gear"),
+                    "recommended gear, idle control, accessory torque, the free run's input "
+                    "timeout (active, count)"),
         Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray",
               content="status `eco_sim: inputs and timing`: step, sim time, mode, counters of "
                       "rejected demands per kind, real-time overruns, lockstep misses, "
                       "unacknowledged publications (a reliable subscriber, e.g. a recorder, that "
-                      "did not keep up; WARN when any is non-zero)",
+                      "did not keep up; WARN when any is non-zero), the road's end (`road_end`, "
+                      "`beyond_road_end_m`; WARN once the car has passed it)",
               rate="`diagnostics_period_s` (1 s)"),
     ))
 """The simulator node's topics. /clock and /diagnostics carry the executor's time and counters

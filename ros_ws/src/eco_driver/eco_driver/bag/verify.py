@@ -38,6 +38,10 @@ the first line and exits 0 only for ``identical``) is one of:
 Several bags of one run (a recorder that took over from another) are verified together:
 ``eco-bag verify A B``; a gap between them is ``incomplete``.
 
+The input-timeout fields of /dashboard (``input_timeout_active``, ``input_timeouts``: the sim's
+record of a driver gone quiet, an input like the applied pedals, whose effect the applied pedals
+carry) are taken from the bag, not re-simulated.
+
 Topics not compared: inputs (/driver/pedal_demand, /joy), configuration topics, /diagnostics
 (counters of rejected inputs and real-time overruns depend on the wall clock and DDS timing, not
 on the simulation), /rosout, /parameter_events.
@@ -64,6 +68,7 @@ from eco_driver.bag.run_config import git_revision, materialize
 NOT_COMPARED = {"/driver/pedal_demand", "/joy", "/eco_record/config", "/eco_sim/config", "/diagnostics",
                 "/rosout", "/parameter_events"}
 APPLIED = "/driver/pedal_applied"
+DASHBOARD = "/dashboard"
 STATUSES = ("identical", "damaged", "two_sources", "inputs_inconsistent", "starts_mid_run",
             "incomplete", "differs", "stopped_early")
 
@@ -106,6 +111,16 @@ def _same(a, b) -> bool:
     if isinstance(a, float) and isinstance(b, float):
         return struct.pack("<d", a) == struct.pack("<d", b)      # bit for bit (NaN, -0.0)
     return a == b
+
+
+def _set_input_timeout(ex, decode, recorded_dashboards) -> None:
+    """The input timeout the sim recorded on /dashboard at this step (its own record of an input,
+    as /driver/pedal_applied is of the pedals: not re-simulated, taken from the bag)."""
+    if not recorded_dashboards:
+        return
+    d = decode(DASHBOARD, recorded_dashboards[0])
+    if hasattr(d, "input_timeout_active"):
+        ex.set_input_timeout(bool(d.input_timeout_active), int(d.input_timeouts))
 
 
 def _first_difference(decode, topic, recorded: bytes, resim: bytes) -> tuple | None:
@@ -388,8 +403,9 @@ def _resimulate(scenario_path, overrides, params_file, inputs, outputs, publish_
             # the sim publishes at step k before it latches the demand for step k
             if k in publish_set:
                 captured.clear()
-                ex.publish_state()
                 here = outputs.get(k, {})
+                _set_input_timeout(ex, decode, here.get(DASHBOARD))
+                ex.publish_state()
                 if k != last_step:      # a recording may end in the middle of a publication
                     for topic in sorted(recorded_topics & set(captured)):
                         if topic not in here:

@@ -24,9 +24,11 @@ last one is repeated at the publications between), so with the sim's lockstep pe
 control period (``sim --lockstep --lockstep-period 0.1``) the drive is the headless
 :func:`eco_driver.headless.follow_cycle` one.
 
-If the simulator goes away mid-drive (its /vehicle/state publisher leaves the ROS graph: it ended,
-was killed or crashed), the follower says so, sends its safe stop, prints and writes the summary
-of what it drove and exits 1 (SIGINT/SIGTERM: exit 0).
+If the simulator goes away mid-drive — its /vehicle/state publisher leaves the ROS graph (it ended,
+was killed or crashed), or nothing has come from it (state topics, /clock, which a paused sim
+repeats every second) for :data:`SIM_SILENT_S` of wall time (a sim stopped or frozen; a killed
+one whose departure discovery has not shown yet) — the follower says so, sends its safe stop,
+prints and writes the summary of what it drove and exits 1 (SIGINT/SIGTERM: exit 0).
 
 At the end it prints the summary: distance, time and fuel from the last ``/dashboard`` (L/100 km,
 US mpg) and the trace error (RMS and max |v_ref − v| over the commands), one ``key: value`` per
@@ -52,6 +54,9 @@ from eco_driver.nodes.params import config_path, declare
 from eco_sim.errors import EcoSimError
 
 DASHBOARD_TOPIC = "/dashboard"
+SIM_SILENT_S = 10.0
+"""Wall time without any message from the sim after which the follower takes it as gone [s] (a
+running sim publishes at its publication rate, a paused one repeats /clock every second)."""
 
 
 def drive_summary(cycle_name: str, follower: CycleFollower, dashboard) -> dict:
@@ -131,7 +136,11 @@ def _run(node) -> int:
     drive_s = min(duration_s, cycle.duration_s) if duration_s > 0.0 else cycle.duration_s
     end_ns = int(round(drive_s * NS_PER_S))
     state = {"done": False, "next_ns": None, "step": 0, "t": 0, "cmd": None, "dash": None,
-             "next_pct": progress_pct, "seen": False, "gone": False, "next_look": 0.0}
+             "next_pct": progress_pct, "seen": False, "gone": False, "next_look": 0.0,
+             "heard": time.monotonic()}
+
+    def heard(*_):
+        state["heard"] = time.monotonic()
 
     def ready(step, msgs):
         vs, ds = msgs[VEHICLE_STATE_TOPIC], msgs[DRIVETRAIN_STATE_TOPIC]
@@ -158,7 +167,10 @@ def _run(node) -> int:
     topics = (VEHICLE_STATE_TOPIC, DRIVETRAIN_STATE_TOPIC, DASHBOARD_TOPIC)
     join = StepJoin(topics, ready)
     for topic, msg_type in zip(topics, (VehicleState, DrivetrainState, Dashboard)):
-        node.create_subscription(msg_type, topic, lambda m, t=topic: join.add(t, m), STATE_QOS)
+        node.create_subscription(msg_type, topic, lambda m, t=topic: (heard(), join.add(t, m)),
+                                 STATE_QOS)
+    from rosgraph_msgs.msg import Clock
+    node.create_subscription(Clock, "/clock", heard, STATE_QOS)
     node.get_logger().info(f"cycle follower: {cycle.name}, {drive_s:.0f} s of {cycle.duration_s:.0f} s, "
                            f"{cycle.distance_m() / 1000:.2f} km in all")
 
@@ -175,18 +187,24 @@ def _run(node) -> int:
                            for k, v in summary.items()}, f, indent=1, sort_keys=True)
 
     def sim_gone() -> bool:
-        """The sim that was driving has left the graph (looked at twice a second)."""
+        """The sim that was driving has left the graph or gone silent (looked at twice a
+        second)."""
         now = time.monotonic()
         if not state["seen"] or now < state["next_look"]:
             return False
         state["next_look"] = now + 0.5
+        why = None
         if node.count_publishers(VEHICLE_STATE_TOPIC) == 0:
-            state["gone"] = True
-            print(f"cycle follower {cycle.name}: the simulator has gone (no publisher of "
-                  f"{VEHICLE_STATE_TOPIC}) at t = {state['t'] / NS_PER_S:.1f} s of "
-                  f"{drive_s:.0f} s; stopping", file=sys.stderr, flush=True)
-            return True
-        return False
+            why = f"no publisher of {VEHICLE_STATE_TOPIC}"
+        elif now - state["heard"] > SIM_SILENT_S:
+            why = f"nothing from it for {SIM_SILENT_S:g} s of wall time"
+        if why is None:
+            return False
+        state["gone"] = True
+        print(f"cycle follower {cycle.name}: the simulator has gone ({why}) at "
+              f"t = {state['t'] / NS_PER_S:.1f} s of {drive_s:.0f} s; stopping", file=sys.stderr,
+              flush=True)
+        return True
 
     code = spin(node, until=lambda: (exit_at_end and state["done"]) or sim_gone(),
                 on_exit=on_exit)

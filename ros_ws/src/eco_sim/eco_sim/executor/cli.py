@@ -280,7 +280,8 @@ def build_replay(scenario, params_file, *, context, digest, nodes: list) -> Dete
                                      duration_s=scenario.duration_s)
     return DeterministicExecutor(node, components + [driver], driver, settings,
                                  base_dir=os.path.dirname(os.path.abspath(params_file)),
-                                 external=True, digest=digest, initial=scenario.initial)
+                                 external=True, digest=digest, initial=scenario.initial,
+                                 announce=False)
 
 
 def sim_main(argv=None) -> int:
@@ -461,7 +462,8 @@ def build(args, scenario, external: bool, nodes: list, namespace: str = ""):
                                external=external, digest=digest, topic_prefix=namespace,
                                initial=scenario.initial if scenario is not None else None)
     ex.run_config, ex.config_publisher = publish_run_config(node, args, settings, ex.mode_name(),
-                                                            external, topic_prefix=namespace)
+                                                            external, topic_prefix=namespace,
+                                                            run_id=ex.presence.me.run_id)
     node.get_logger().info(
         f"running {scenario.name if scenario else 'params-file vehicle'}: step "
         f"{settings.step_ns} ns, publish every {settings.publish_every} steps, "
@@ -471,7 +473,8 @@ def build(args, scenario, external: bool, nodes: list, namespace: str = ""):
     return ex, settings
 
 
-def publish_run_config(node, args, settings, mode: str, external: bool, topic_prefix: str = ""):
+def publish_run_config(node, args, settings, mode: str, external: bool, topic_prefix: str = "",
+                       run_id: str | None = None):
     """Publish the run's configuration once on /eco_sim/config (std_msgs/String, YAML; reliable,
     transient local, depth 1: a late subscriber still gets it); see
     :mod:`eco_sim.executor.run_config`. Returns (the configuration dict, the publisher: keep it
@@ -487,7 +490,7 @@ def publish_run_config(node, args, settings, mode: str, external: bool, topic_pr
                             executor=rc.executor_settings(settings, mode, external))
     # Which run this is (not part of the configuration's sha256): two sims on one domain, or one
     # restarted, publish different ids, so a recorder can refuse to mix two sources.
-    cfg["run_id"] = uuid.uuid4().hex
+    cfg["run_id"] = run_id or uuid.uuid4().hex
     qos = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
                      reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)

@@ -112,6 +112,12 @@ with a long publication period would otherwise run for minutes without a look)."
 GRAPH_SETTLE_S = 1.5
 """Before step 0, how long after its participant was created the sim gives discovery to show
 another simulator on the domain (most of it passes while the diagram is built) [s]."""
+ANNOUNCE_WAIT_S = 3.0
+"""Before step 0, how much longer the sim waits for the announcement of a /clock publisher the
+graph shows (another sim's comes with its publishers; a bag player sends none) [s]."""
+ANNOUNCE_ACK_TIMEOUT_S = 5.0
+"""A sim that refuses to start waits up to this long for the earlier one to receive its
+announcement (so that one logs that a second sim tried) [s]."""
 GRAPH_CHECK_PERIOD_S = 1.0
 """Wall time between two looks at the ROS graph for another simulator on the domain [s]."""
 END_OF_RUN_ACK_TIMEOUT_S = 5.0
@@ -170,13 +176,21 @@ class DeterministicExecutor:
     parameters are resolved (the params file's folder); ``external``: the driver block is a
     :class:`~eco_sim.models.vehicle.DriverInputBlock` fed from /driver/pedal_demand; ``initial``:
     the scenario's :class:`~eco_sim.config.scenario.InitialConditions` (its wheel speed and
-    clutch lock apply at the start and at every reset; None: rolling without slip, clutch open).
+    clutch lock apply at the start and at every reset; None: rolling without slip, clutch open);
+    ``announce``: say on /eco_sim/presence that a sim runs here (:mod:`eco_sim.executor.presence`;
+    False for a replay, which is no simulator of the domain).
     """
 
     def __init__(self, node, components, driver, settings, *, base_dir=None, external=True,
-                 digest: Digest | None = None, topic_prefix: str = "", initial=None):
+                 digest: Digest | None = None, topic_prefix: str = "", initial=None,
+                 announce: bool = True):
         self._created = time.monotonic()
         self.node = node
+        from eco_sim.executor.presence import Presence
+        # First of all, so discovery has the whole build to carry it to the other sims.
+        self.presence = (Presence(node, topic_prefix, on_other=self._on_other_simulator)
+                         if announce else None)
+        self._clock_topic = topic_prefix + "/clock"
         self.components = list(components)
         self.driver = driver
         self.settings = settings
@@ -195,7 +209,7 @@ class DeterministicExecutor:
                          "unacknowledged_publications": 0,
                          "rejected_invalid_stamp": 0, "rejected_future": 0,
                          "rejected_not_owner": 0, "input_timeouts": 0,
-                         "other_clock_publishers": 0}
+                         "other_clock_publishers": 0, "other_simulators": 0}
         #: Who may drive (the owner rule of /driver/pedal_demand).
         self.ownership = DriverOwnership(getattr(settings, "driver_node", ""),
                                          log=self.log.info, warn=self.log.warning)
@@ -261,6 +275,9 @@ class DeterministicExecutor:
         road = Road.from_params(road_params, source="road node parameters")
         self.diagram, resolve = build_component_diagram(self.components, vehicle, road, engine_map,
                                                         self.initial)
+        self.road = road
+        self._position_i = self.diagram.signal_names.index("body.position_m")
+        self.road_end_passed_ns: int | None = None   # when the car first passed the road's end
         s = self.settings
         self.sim = Simulator(self.diagram, step_ns=s.step_ns, substeps=s.substeps)
         self.ctx = self.sim.create_context()
@@ -365,21 +382,69 @@ class DeterministicExecutor:
         changed = on != self._input_timed_out
         self._input_timed_out = on
         if changed:
+            self.set_input_timeout(on, self.counters["input_timeouts"])
             self.publish_diagnostics()
+
+    def set_input_timeout(self, active: bool, count: int) -> None:
+        """The input timeout's state as /dashboard shows it (the ``input_timeout`` block), from
+        the current step on; a replay sets it from the recorded /dashboard (it is the sim's
+        record of an input, as /driver/pedal_applied is)."""
+        value = (1.0 if active else 0.0, float(count))
+        if tuple(self.ctx.state_of("input_timeout")) != value:
+            self.ctx.set_source_state("input_timeout", value)
+            self.sim.refresh_outputs(self.ctx)
 
     def _check_graph(self) -> None:
         """Another publisher of /clock on this domain is another simulator (or a bag player):
         both would mix their runs. Counted in /diagnostics and logged as an error."""
-        others = self.node.count_publishers("/clock") - 1
+        others = self.node.count_publishers(self._clock_topic) - 1
         if others > self.counters["other_clock_publishers"]:
             self.counters["other_clock_publishers"] = others
             names = sorted({i.node_namespace.rstrip("/") + "/" + i.node_name
-                            for i in self.node.get_publishers_info_by_topic("/clock")})
+                            for i in self.node.get_publishers_info_by_topic(self._clock_topic)})
             self.log.error(
                 f"ANOTHER SIMULATOR on ROS_DOMAIN_ID {self.node.context.get_domain_id()}: "
                 f"{others} other publisher(s) of /clock "
                 f"(nodes {', '.join(names)}); their messages mix with this run's. Give each "
                 "simulator a ROS_DOMAIN_ID of its own (counted in /diagnostics)")
+
+    def _check_road_end(self) -> None:
+        """The car has passed the road's last vertex (the road goes on straight, along its last
+        segment: :mod:`eco_sim.models.road`): logged once, and /diagnostics says where and how
+        far beyond, as ``eco-sim run``'s ``road end`` line does."""
+        if self.ctx.signals[self._position_i] <= self.road.length_m:
+            return
+        self.road_end_passed_ns = self.ctx.time_ns
+        self.log.warning(
+            f"road end: the road is {self.road.length_m:.1f} m long; the car passed its end at "
+            f"t = {self.ctx.time_ns * 1e-9:.3f} s (step {self.ctx.step}) and drives on straight "
+            "along its last segment, with its gradient (logged once; /diagnostics: road_end)")
+        self.publish_diagnostics()
+
+    def road_info(self) -> dict:
+        """/diagnostics entries on the road's end: ``road_end`` (``not reached``, or when the car
+        passed it) and ``beyond_road_end_m`` (how far past it the car is now)."""
+        if self.road_end_passed_ns is None:
+            return {"road_end": "not reached"}
+        x = self.ctx.signals[self._position_i]
+        return {"road_end": f"passed at t = {self.road_end_passed_ns * 1e-9:.3f} s",
+                "beyond_road_end_m": f"{self.road.beyond_end_m(x):.1f}"}
+
+    def _on_other_simulator(self, other) -> None:
+        """Another sim announced itself on this domain (see :mod:`eco_sim.executor.presence`):
+        counted in /diagnostics and logged as an error, saying which of the two gives way."""
+        self.counters["other_simulators"] += 1
+        me = self.presence.me
+        later = self.presence.started_after_me(other)
+        gap_s = abs(other.started_unix_ns - me.started_unix_ns) * 1e-9
+        what = ("it started later and refuses to run if it saw this one before its step 0; if "
+                "not, both runs mix" if later else
+                "it started first; this run mixes with it")
+        self.log.error(
+            f"ANOTHER SIMULATOR on ROS_DOMAIN_ID {self.node.context.get_domain_id()}: {other.node} "
+            f"(pid {other.pid}, run {other.run_id[:8]}) started {gap_s:.1f} s "
+            f"{'after' if later else 'before'} this one: {what}. Give each simulator a "
+            "ROS_DOMAIN_ID of its own (counted in /diagnostics)")
 
     def _apply(self, value) -> None:
         if value is None:
@@ -454,9 +519,12 @@ class DeterministicExecutor:
 
     def publish_diagnostics(self) -> None:
         self._sync_counters()
+        road = self.road_info()
         self.standard.publish_diagnostics(self.ctx, stamp_of(self.ctx.time_ns), self.counters,
                                           self.mode_name(), self.digest, verdict=self.verdict,
-                                          extra=self.driver_info())
+                                          extra={**self.driver_info(), **road},
+                                          warnings=["past the road's end"]
+                                          if self.road_end_passed_ns is not None else ())
 
     def driver_info(self) -> dict:
         """/diagnostics entries on who drives: ``driver`` (the owner's node, once one has sent)
@@ -843,22 +911,42 @@ class DeterministicExecutor:
         return False
 
     def refuse_if_other_simulator(self) -> None:
-        """Before a run: raise :class:`OtherSimulatorError` if another publisher of /clock (a
-        simulator, a bag player) is on this ROS domain already. Discovery is given until
-        GRAPH_SETTLE_S after the executor was created to show one."""
+        """Before a run: raise :class:`OtherSimulatorError` if a simulator that started before
+        this one is on the ROS domain (its announcement, :mod:`eco_sim.executor.presence`), or a
+        publisher of /clock that announces nothing (a bag player). Discovery is given until
+        GRAPH_SETTLE_S after the executor was created, and a /clock publisher the graph shows up
+        to ANNOUNCE_WAIT_S more to announce itself. A sim that started later is let run here
+        (it gives way itself) and logged as an error."""
+        presence = self.presence
+        if presence is None:
+            return
         deadline = self._created + GRAPH_SETTLE_S
-        others = self.node.count_publishers("/clock") - 1
-        while others <= 0 and time.monotonic() < deadline and not self.stop_requested:
-            time.sleep(0.05)
-            others = self.node.count_publishers("/clock") - 1
-        if others > 0:
+        extended = False
+        while not self.stop_requested and not presence.earlier():
+            self.ros.spin_once(timeout_sec=0.05)      # announcements come in callbacks
+            if time.monotonic() < deadline:
+                continue
+            if self._unannounced_clock_publishers() > 0 and not extended:
+                deadline, extended = time.monotonic() + ANNOUNCE_WAIT_S, True
+                continue
+            break
+        earlier = presence.earlier()
+        unannounced = self._unannounced_clock_publishers()
+        if earlier or unannounced > 0:
             names = sorted({i.node_namespace.rstrip("/") + "/" + i.node_name
-                            for i in self.node.get_publishers_info_by_topic("/clock")})
+                            for i in self.node.get_publishers_info_by_topic(self._clock_topic)})
+            presence.make_known(ANNOUNCE_ACK_TIMEOUT_S)
             raise OtherSimulatorError(
                 f"another simulator is running on ROS_DOMAIN_ID "
-                f"{self.node.context.get_domain_id()}: {others} other publisher(s) of /clock "
-                f"(nodes {', '.join(names)}); two runs on one domain would mix their messages. "
-                "Stop it, or give this one a ROS_DOMAIN_ID of its own")
+                f"{self.node.context.get_domain_id()}: "
+                + (f"{len(earlier)} started before this one, " if earlier else "")
+                + f"{max(unannounced, 0) + len(earlier)} other publisher(s) of /clock "
+                f"(nodes {', '.join(names)}); two runs on one domain would "
+                "mix their messages. Stop it, or give this one a ROS_DOMAIN_ID of its own")
+
+    def _unannounced_clock_publishers(self) -> int:
+        """Publishers of /clock other than this sim's that no announcement accounts for."""
+        return self.node.count_publishers(self._clock_topic) - 1 - len(self.presence.others)
 
     def run(self, duration_ns: int | None) -> None:
         """Run to ``duration_ns`` of sim time (None: until shut down)."""
@@ -909,6 +997,8 @@ class DeterministicExecutor:
                 n = min(n, MAX_STEPS_PER_ADVANCE)
             advance(self.ctx, n)
             k = self.ctx.step
+            if self.road_end_passed_ns is None:
+                self._check_road_end()
             if self.budget:
                 self.budget -= n
                 if self.budget <= 0:
@@ -937,7 +1027,7 @@ class DeterministicExecutor:
         """Final state: step, time, every signal (repr), counters and the digest if any."""
         ctx = self.ctx
         out = {"step": ctx.step, "time_ns": ctx.time_ns, "counters": dict(self.counters),
-               "verdict": self.verdict,
+               "verdict": self.verdict, "road_end": self.road_info(),
                "signals": {n: repr(v) for n, v in zip(self.diagram.signal_names, ctx.signals)}}
         if self.digest is not None:
             out["digest"] = self.digest.result()

@@ -13,7 +13,7 @@ with its gradient, before the first vertex (a negative position) along the first
 The point extrapolates along that line, so that elevation and gradient stay consistent (the
 potential energy the car gains is m g Δz whatever its position). Nothing stops there: a run lasts
 its ``duration_s``; ``eco-sim run`` says when the car passed the road's end and how far beyond it
-it drove (:meth:`Road.beyond_end_m`).
+it drove (:meth:`Road.beyond_end_m`), and the ROS sim logs it once and shows it in /diagnostics.
 """
 
 from __future__ import annotations

@@ -120,6 +120,30 @@ class DriverInputBlock(SourceBlock):
         return tuple(x)
 
 
+class InputTimeoutBlock(SourceBlock):
+    """The input timeout of a free run with an external driver: set by the ROS sim's executor
+    (no demand from the driver for ``input_timeout_s`` of sim time: throttle 0, brake applied),
+    held; a run without that timeout (a scenario's driver, a lockstep run) keeps it at 0.
+
+    ====================  ====  ====================================================
+    port                  unit  meaning
+    ====================  ====  ====================================================
+    out active              -   1.0 while the timeout's brake holds the car
+    out count               -   timeouts since the start or the last reset
+    ====================  ====  ====================================================
+
+    State: ``(active, count)``, set with ``ctx.set_source_state``.
+    """
+
+    output_ports = ("active", "count")
+
+    def initial_state(self):
+        return (0.0, 0.0)
+
+    def output(self, t_s, x):
+        return tuple(x)
+
+
 def clamp_pedal(v: float) -> float:
     """A pedal position clamped to [0, 1] (a value inside is kept as it is, −0.0 included)."""
     return 0.0 if v < 0.0 else (1.0 if v > 1.0 else v)

@@ -108,17 +108,17 @@ class StandardOutputs:
                 self.tf.publish(msg, hook)
 
     def publish_diagnostics(self, ctx, stamp, counters: dict, mode: str, hook=None, verdict="",
-                            extra: dict | None = None):
+                            extra: dict | None = None, warnings=()):
         st = DiagnosticStatus()
         bad = {k: v for k, v in counters.items() if v}
-        st.level = DiagnosticStatus.WARN if bad else DiagnosticStatus.OK
+        st.level = DiagnosticStatus.WARN if bad or warnings else DiagnosticStatus.OK
         if verdict:     # the run ended early (lockstep_max_misses)
             st.level = DiagnosticStatus.ERROR
             bad["verdict"] = verdict
         st.name = "eco_sim: inputs and timing"
         st.hardware_id = "eco_sim"
-        st.message = ("ok" if not bad else
-                      ", ".join(f"{k}={v}" for k, v in sorted(bad.items())))
+        st.message = ("ok" if not (bad or warnings) else
+                      ", ".join([f"{k}={v}" for k, v in sorted(bad.items())] + list(warnings)))
         st.values = [KeyValue(key="step", value=str(ctx.step)),
                      KeyValue(key="sim_time_ns", value=str(ctx.time_ns)),
                      KeyValue(key="mode", value=mode)]
