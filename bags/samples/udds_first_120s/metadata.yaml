@@ -15,40 +15,19 @@ rosbag2_bagfile_information:
       type_description_hash: ''
     message_count: 1
   - topic_metadata:
-      name: /clock
-      type: rosgraph_msgs/msg/Clock
+      name: /driver/pedal_applied
+      type: eco_msgs/msg/PedalDemand
+      serialization_format: cdr
+      offered_qos_profiles: ''
+      type_description_hash: ''
+    message_count: 2206
+  - topic_metadata:
+      name: /controller/state
+      type: eco_msgs/msg/ControllerState
       serialization_format: cdr
       offered_qos_profiles: ''
       type_description_hash: ''
     message_count: 1201
-  - topic_metadata:
-      name: /odom
-      type: nav_msgs/msg/Odometry
-      serialization_format: cdr
-      offered_qos_profiles: ''
-      type_description_hash: ''
-    message_count: 1201
-  - topic_metadata:
-      name: /joint_states
-      type: sensor_msgs/msg/JointState
-      serialization_format: cdr
-      offered_qos_profiles: ''
-      type_description_hash: ''
-    message_count: 1201
-  - topic_metadata:
-      name: /dashboard
-      type: eco_msgs/msg/Dashboard
-      serialization_format: cdr
-      offered_qos_profiles: ''
-      type_description_hash: ''
-    message_count: 1201
-  - topic_metadata:
-      name: /diagnostics
-      type: diagnostic_msgs/msg/DiagnosticArray
-      serialization_format: cdr
-      offered_qos_profiles: ''
-      type_description_hash: ''
-    message_count: 121
   - topic_metadata:
       name: /engine/state
       type: eco_msgs/msg/EngineState
@@ -85,12 +64,40 @@ rosbag2_bagfile_information:
       type_description_hash: ''
     message_count: 1201
   - topic_metadata:
-      name: /controller/state
-      type: eco_msgs/msg/ControllerState
+      name: /clock
+      type: rosgraph_msgs/msg/Clock
       serialization_format: cdr
       offered_qos_profiles: ''
       type_description_hash: ''
     message_count: 1201
+  - topic_metadata:
+      name: /odom
+      type: nav_msgs/msg/Odometry
+      serialization_format: cdr
+      offered_qos_profiles: ''
+      type_description_hash: ''
+    message_count: 1201
+  - topic_metadata:
+      name: /joint_states
+      type: sensor_msgs/msg/JointState
+      serialization_format: cdr
+      offered_qos_profiles: ''
+      type_description_hash: ''
+    message_count: 1201
+  - topic_metadata:
+      name: /dashboard
+      type: eco_msgs/msg/Dashboard
+      serialization_format: cdr
+      offered_qos_profiles: ''
+      type_description_hash: ''
+    message_count: 1201
+  - topic_metadata:
+      name: /diagnostics
+      type: diagnostic_msgs/msg/DiagnosticArray
+      serialization_format: cdr
+      offered_qos_profiles: ''
+      type_description_hash: ''
+    message_count: 121
   - topic_metadata:
       name: /driver/pedal_demand
       type: eco_msgs/msg/PedalDemand
@@ -98,13 +105,6 @@ rosbag2_bagfile_information:
       offered_qos_profiles: ''
       type_description_hash: ''
     message_count: 1202
-  - topic_metadata:
-      name: /driver/pedal_applied
-      type: eco_msgs/msg/PedalDemand
-      serialization_format: cdr
-      offered_qos_profiles: ''
-      type_description_hash: ''
-    message_count: 2206
   - topic_metadata:
       name: /joy
       type: sensor_msgs/msg/Joy
@@ -122,6 +122,13 @@ rosbag2_bagfile_information:
         \ *id001\n  avoid_ros_namespace_conventions: false\n"
       type_description_hash: ''
     message_count: 1
+  - topic_metadata:
+      name: /eco_sim/presence
+      type: std_msgs/msg/String
+      serialization_format: cdr
+      offered_qos_profiles: ''
+      type_description_hash: ''
+    message_count: 0
   compression_format: ''
   compression_mode: ''
   relative_file_paths:
@@ -134,8 +141,8 @@ rosbag2_bagfile_information:
       nanoseconds: 120000000000
     message_count: 15541
   custom_data:
-    eco_sim.config_sha256: e8477db8c9015c4d1b8480da68a226ecf3c0450f1b81acea82b4a60ed115301b
-    eco_sim.git_revision: cb7cf035d6743226374909229484986ee6b5be67
+    eco_sim.config_sha256: af28c141038e72d3ff585486e913132d22bf15c98af45b9a603e61b8625ab032
+    eco_sim.git_revision: 1d0373bc24933004bedb8b561a02c9c426611c68
     eco_sim.driver: eco-cycle-follower cycle=config/cycles/udds.csv gains=config/drivers/cycle_follower.yaml
     eco_sim.step_ns: '2500000'
   ros_distro: jazzy
