@@ -70,15 +70,32 @@ def stop(proc):
             proc.communicate()
 
 
-def run_sim(tmp_path: Path, *args, name="run", timeout=60.0) -> dict:
+def sim_run(tmp_path: Path, *args, name="run", timeout=60.0):
+    """Run a sim with ``args`` and a summary to its end (bounded). Returns (exit code, output,
+    the summary or None)."""
     summary = tmp_path / f"{name}.json"
     proc = start_sim(*args, summary=summary)
     try:
         code, out = finish(proc, timeout)
     finally:
         stop(proc)
+    return code, out, json.loads(summary.read_text()) if summary.is_file() else None
+
+
+def run_sim(tmp_path: Path, *args, name="run", timeout=60.0) -> dict:
+    code, out, summary = sim_run(tmp_path, *args, name=name, timeout=timeout)
     assert code == 0, out
-    return json.loads(summary.read_text())
+    return summary
+
+
+def run_sim_with_helper(tmp_path: Path, helper: tuple, *args, name="run", timeout=60.0):
+    """Start helper node ``helper`` (its name, then its arguments), then :func:`sim_run` with
+    ``args``; the helper is stopped after the sim. Returns (exit code, output, summary)."""
+    ctl = start_helper(*helper)
+    try:
+        return sim_run(tmp_path, *args, name=name, timeout=timeout)
+    finally:
+        stop(ctl)
 
 
 def headless_rows_sha256(scenario_path, steps) -> tuple[str, dict]:

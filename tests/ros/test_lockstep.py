@@ -116,17 +116,10 @@ def test_start_waits_for_the_controllers_own_subscription_not_a_recorders(rt, cl
 
 
 def test_dead_controller_ends_the_run_with_a_verdict(rt, tmp_path):
-    ctl = rt.start_helper("lockstep_controller", "--period", "20", "--stop-after-step", "500")
-    summary = tmp_path / "dead.json"
-    sim = rt.start_sim("--scenario", rt.SHORT, *LOCKSTEP, "--lockstep-timeout", "0.1",
-                       "--max-misses", "5", summary=summary)
-    try:
-        code, out = rt.finish(sim, 60)
-    finally:
-        rt.stop(sim)
-        rt.stop(ctl)
-    import json
-    s = json.loads(summary.read_text())
+    code, out, s = rt.run_sim_with_helper(
+        tmp_path, ("lockstep_controller", "--period", "20", "--stop-after-step", "500"),
+        "--scenario", rt.SHORT, *LOCKSTEP, "--lockstep-timeout", "0.1", "--max-misses", "5",
+        name="dead")
     assert code == 3, out
     # Periods at 520, 540, ..., 600 go unanswered: the 5th miss ends the run at step 600.
     assert s["step"] == 600 and s["counters"]["lockstep_misses"] == 5
@@ -137,17 +130,10 @@ def test_dead_controller_ends_the_run_with_a_verdict(rt, tmp_path):
 
 
 def test_a_controller_that_never_copies_the_step_is_told_what_arrived(rt, tmp_path):
-    ctl = rt.start_helper("lockstep_controller", "--period", "20", "--always-step", "0")
-    summary = tmp_path / "step0.json"
-    sim = rt.start_sim("--scenario", rt.SHORT, *LOCKSTEP, "--lockstep-timeout", "0.2",
-                       "--max-misses", "3", summary=summary)
-    try:
-        code, out = rt.finish(sim, 60)
-    finally:
-        rt.stop(sim)
-        rt.stop(ctl)
-    import json
-    s = json.loads(summary.read_text())
+    code, out, s = rt.run_sim_with_helper(
+        tmp_path, ("lockstep_controller", "--period", "20", "--always-step", "0"),
+        "--scenario", rt.SHORT, *LOCKSTEP, "--lockstep-timeout", "0.2", "--max-misses", "3",
+        name="step0")
     assert code == 3, out
     assert s["counters"]["lockstep_misses"] == 3 and s["step"] == 60
     assert "arrived instead: 1 command(s) for step 0" in out

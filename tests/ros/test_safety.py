@@ -6,6 +6,7 @@ The rules themselves (pure Python) are tested first; then the sim in its own pro
 DDS by nodes of this test (their own rclpy context).
 """
 
+import contextlib
 import json
 import math
 import signal
@@ -510,23 +511,33 @@ def test_the_drivers_end_cleanly_on_sigterm_and_sigint_within_a_second(rt, ros, 
         assert took_s < EXIT_BOUND_S, (module, f"{took_s:.2f} s")
 
 
-def test_the_cycle_follower_notices_a_sim_that_is_gone(rt, ros, tmp_path):
-    summary = tmp_path / "follower.json"
+@contextlib.contextmanager
+def a_follower_driving(rt, ros, *follower_args):
+    """A real-time sim with an external driver, and eco-cycle-follower driving it (its commands
+    applied); yields (sim, follower) and stops both on leaving (a stopped sim is continued)."""
     sim = rt.start_sim("--scenario", rt.SHORT, "--external-driver", "--realtime", "1",
                        "--duration", "0")
-    follower = start_node(rt, "cycle_follower", "--ros-args", "-p", f"summary:={summary}")
+    follower = start_node(rt, "cycle_follower", *follower_args)
     try:
         n = ros.node("test_graph")
         applied = []
         n.create_subscription(PedalDemand, "/driver/pedal_applied", applied.append, QOS)
         ros.spin_until(lambda: publishes_demands(n, "eco_cycle_follower"), "the follower")
         ros.spin_until(lambda: len(applied) > 1, "the sim applies the follower's commands")
+        yield sim, follower
+    finally:
+        if sim.poll() is None:
+            sim.send_signal(signal.SIGCONT)
+        rt.stop(follower)
+        rt.stop(sim)
+
+
+def test_the_cycle_follower_notices_a_sim_that_is_gone(rt, ros, tmp_path):
+    summary = tmp_path / "follower.json"
+    with a_follower_driving(rt, ros, "--ros-args", "-p", f"summary:={summary}") as (sim, follower):
         sim.send_signal(signal.SIGTERM)
         code_sim, _ = rt.finish(sim, 30)
         code, out = rt.finish(follower, 30)       # before: it waited for ever
-    finally:
-        rt.stop(follower)
-        rt.stop(sim)
     assert code_sim == 0
     assert code == 1, out
     assert "the simulator has gone" in out and "Traceback" not in out
@@ -538,27 +549,14 @@ def test_the_cycle_follower_notices_a_sim_that_stopped_answering(rt, ros, tmp_pa
     follower takes it as gone after SIM_SILENT_S (10 s) without a message from it."""
     from eco_driver.nodes.cycle_follower import SIM_SILENT_S
 
-    sim = rt.start_sim("--scenario", rt.SHORT, "--external-driver", "--realtime", "1",
-                       "--duration", "0")
-    follower = start_node(rt, "cycle_follower")
-    try:
-        n = ros.node("test_graph")
-        applied = []
-        n.create_subscription(PedalDemand, "/driver/pedal_applied", applied.append, QOS)
-        ros.spin_until(lambda: publishes_demands(n, "eco_cycle_follower"), "the follower")
-        ros.spin_until(lambda: len(applied) > 1, "the sim applies the follower's commands")
+    with a_follower_driving(rt, ros) as (sim, follower):
         t0 = time.monotonic()
         sim.send_signal(signal.SIGSTOP)
         code, out = rt.finish(follower, 60)
         took_s = time.monotonic() - t0
-    finally:
-        if sim.poll() is None:
-            sim.send_signal(signal.SIGCONT)
-        rt.stop(follower)
-        rt.stop(sim)
     assert code == 1, out
     assert f"nothing from it for {SIM_SILENT_S:g} s of wall time" in out, out
-    assert SIM_SILENT_S <= took_s < SIM_SILENT_S + 5.0, f"{took_s:.1f} s"
+    assert SIM_SILENT_S <= took_s < 20.0, f"{took_s:.1f} s"     # before the lease ran out
 
 
 def test_with_a_scenario_the_params_files_differing_component_values_are_named(rt, tmp_path):

@@ -42,7 +42,8 @@ The input-timeout fields of /dashboard (``input_timeout_active``, ``input_timeou
 record of a driver gone quiet, an input like the applied pedals, whose effect the applied pedals
 carry) are taken from the bag, not re-simulated.
 
-Topics not compared: inputs (/driver/pedal_demand, /joy), configuration topics, /diagnostics
+Topics not compared: inputs (/driver/pedal_demand, /joy), configuration topics, the sim's
+announcement of itself on the domain (/eco_sim/presence: its run id, wall-clock start, pid), /diagnostics
 (counters of rejected inputs and real-time overruns depend on the wall clock and DDS timing, not
 on the simulation), /rosout, /parameter_events.
 
@@ -66,7 +67,7 @@ from eco_driver.bag.reader import config_of, decoder, flatten, read_bag
 from eco_driver.bag.run_config import git_revision, materialize
 
 NOT_COMPARED = {"/driver/pedal_demand", "/joy", "/eco_record/config", "/eco_sim/config", "/diagnostics",
-                "/rosout", "/parameter_events"}
+                "/rosout", "/parameter_events", "/eco_sim/presence"}
 APPLIED = "/driver/pedal_applied"
 DASHBOARD = "/dashboard"
 STATUSES = ("identical", "damaged", "two_sources", "inputs_inconsistent", "starts_mid_run",

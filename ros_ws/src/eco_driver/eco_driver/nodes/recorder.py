@@ -6,7 +6,8 @@
 
 Topic selection: the TOPICs given, or all (``-a``, the default with no TOPIC), filtered by
 ``--include``/``-e`` and ``--exclude``/``-x`` regular expressions (Python ``re.search``);
-``/rosout`` and ``/parameter_events`` only when named. New topics are picked up as they appear.
+``/rosout``, ``/parameter_events`` and ``/eco_sim/presence`` (the sims' announcements of
+themselves on the domain) only when named. New topics are picked up as they appear.
 Subscriptions are raw (serialized bytes as received) and reliable; transient-local if the
 publishers are, and always for /eco_sim/config. See :mod:`eco_driver.bag.recording` for the order
 and time rules.
@@ -59,7 +60,7 @@ from eco_driver.bag.writer import COMPRESSIONS, BagWriter, check_new_bag_path
 from eco_driver.nodes.params import repo_root
 from eco_sim.description import published_topics, subscribed_topics
 
-DEFAULT_EXCLUDED = ("/rosout", "/parameter_events")
+DEFAULT_EXCLUDED = ("/rosout", "/parameter_events", "/eco_sim/presence")
 DRAIN_S = 2.0
 """On a stop, the longest the recorder goes on taking messages already queued for it [s]."""
 
