@@ -122,13 +122,6 @@ rosbag2_bagfile_information:
         \ *id001\n  avoid_ros_namespace_conventions: false\n"
       type_description_hash: ''
     message_count: 1
-  - topic_metadata:
-      name: /eco_sim/presence
-      type: std_msgs/msg/String
-      serialization_format: cdr
-      offered_qos_profiles: ''
-      type_description_hash: ''
-    message_count: 0
   compression_format: ''
   compression_mode: ''
   relative_file_paths:
@@ -141,8 +134,8 @@ rosbag2_bagfile_information:
       nanoseconds: 120000000000
     message_count: 15541
   custom_data:
-    eco_sim.config_sha256: af28c141038e72d3ff585486e913132d22bf15c98af45b9a603e61b8625ab032
-    eco_sim.git_revision: 1d0373bc24933004bedb8b561a02c9c426611c68
+    eco_sim.config_sha256: 4dbc9cd59165c363d5edaa278345e153d61a972dc1e1ae1121030fd6392b9ce9
+    eco_sim.git_revision: 6116fa20452656cddd5e7f0e64a45f8e8a3ef040
     eco_sim.driver: eco-cycle-follower cycle=config/cycles/udds.csv gains=config/drivers/cycle_follower.yaml
     eco_sim.step_ns: '2500000'
   ros_distro: jazzy
