@@ -189,12 +189,33 @@ def settle(ros, s=0.3):
         ros.spin(0.02)
 
 
+@contextlib.contextmanager
+def a_paused_sim_driven(rt, ros, summary, driver, *args):
+    """A paused sim with an external driver (more sim ``args`` may follow) and a node of the
+    test, ``driver``, driving it and watching its outputs. Yields (node, demand publisher,
+    :func:`watch`'s record, end); ``end()`` resumes the run, waits (bounded) for the sim to end,
+    spins 0.4 s more for its last messages and returns (exit code, output). The sim is stopped
+    on leaving."""
+    sim = rt.start_sim("--scenario", rt.SHORT, "--external-driver", "--paused", *args,
+                       summary=summary)
+    try:
+        n, pub = driving(ros, driver)
+        seen = watch(ros, n)
+
+        def end():
+            ros.call(n, SetPaused, "/eco_sim/set_paused", paused=False)
+            result = rt.finish(sim, 60)
+            for _ in range(20):
+                ros.spin(0.02)
+            return result
+        yield n, pub, seen, end
+    finally:
+        rt.stop(sim)
+
+
 def test_a_uint64_max_step_cannot_hijack_the_car_and_a_brake_gets_through(rt, ros, tmp_path):
     summary = tmp_path / "hijack.json"
-    sim = rt.start_sim("--scenario", rt.SHORT, "--external-driver", "--paused", summary=summary)
-    try:
-        n, pub = driving(ros, "test_driver")
-        seen = watch(ros, n)
+    with a_paused_sim_driven(rt, ros, summary, "test_driver") as (n, pub, seen, end):
         pub.publish(demand(U64_MAX, throttle=1.0))        # the one-message hijack
         pub.publish(demand(0, throttle=0.3))
         settle(ros)
@@ -205,10 +226,7 @@ def test_a_uint64_max_step_cannot_hijack_the_car_and_a_brake_gets_through(rt, ro
         settle(ros)
         assert ros.call(n, StepSim, "/eco_sim/step", steps=5).step == 10
         ros.spin_until(lambda: any(m.step == 5 for m in seen.applied), "applied at step 5")
-        ros.call(n, SetPaused, "/eco_sim/set_paused", paused=False)
-        code, out = rt.finish(sim, 60)
-    finally:
-        rt.stop(sim)
+        code, out = end()
     assert code == 0, out
     at = {m.step: (m.throttle, m.brake) for m in seen.applied}
     assert at[0] == (0.3, 0.0)             # the genuine demand, not the hijacker's throttle 1
@@ -224,10 +242,7 @@ def last_diagnostics(seen) -> dict:
 
 def test_only_the_first_publisher_drives_others_are_counted_by_node(rt, ros, tmp_path):
     summary = tmp_path / "owner.json"
-    sim = rt.start_sim("--scenario", rt.SHORT, "--external-driver", "--paused", summary=summary)
-    try:
-        n, pub = driving(ros, "test_driver_a")
-        seen = watch(ros, n)
+    with a_paused_sim_driven(rt, ros, summary, "test_driver_a") as (n, pub, seen, end):
         intruder = ros.node("test_intruder").create_publisher(PedalDemand, "/driver/pedal_demand",
                                                               QOS)
         ros.spin_until(lambda: intruder.get_subscription_count() > 0, "the intruder matched")
@@ -239,12 +254,7 @@ def test_only_the_first_publisher_drives_others_are_counted_by_node(rt, ros, tmp
             intruder.publish(demand(5, throttle=0.0, brake=1.0))   # a brake from another: no
         settle(ros)
         ros.call(n, StepSim, "/eco_sim/step", steps=5)
-        ros.call(n, SetPaused, "/eco_sim/set_paused", paused=False)
-        code, out = rt.finish(sim, 60)
-        for _ in range(20):
-            ros.spin(0.02)
-    finally:
-        rt.stop(sim)
+        code, out = end()
     assert code == 0, out
     assert {(m.throttle, m.brake) for m in seen.applied if m.step > 0} <= {(0.3, 0.0)}
     assert json.loads(summary.read_text())["counters"]["rejected_not_owner"] == 6
@@ -256,11 +266,8 @@ def test_only_the_first_publisher_drives_others_are_counted_by_node(rt, ros, tmp
 
 def test_a_driver_node_parameter_names_the_one_who_drives(rt, ros, tmp_path):
     summary = tmp_path / "named.json"
-    sim = rt.start_sim("--scenario", rt.SHORT, "--external-driver", "--paused", "--ros-args",
-                       "-p", "eco_sim:driver_node:=test_driver_b", summary=summary)
-    try:
-        n, first = driving(ros, "test_driver_a")
-        seen = watch(ros, n)
+    with a_paused_sim_driven(rt, ros, summary, "test_driver_a", "--ros-args", "-p",
+                             "eco_sim:driver_node:=test_driver_b") as (n, first, seen, end):
         named = ros.node("test_driver_b").create_publisher(PedalDemand, "/driver/pedal_demand", QOS)
         ros.spin_until(lambda: named.get_subscription_count() > 0, "the named driver matched")
         first.publish(demand(0, throttle=0.9))               # first, but not the named node
@@ -274,12 +281,7 @@ def test_a_driver_node_parameter_names_the_one_who_drives(rt, ros, tmp_path):
             settle(ros, 0.1)
             if any(m.throttle == 0.4 for m in seen.applied):
                 break
-        ros.call(n, SetPaused, "/eco_sim/set_paused", paused=False)
-        code, out = rt.finish(sim, 60)
-        for _ in range(20):
-            ros.spin(0.02)
-    finally:
-        rt.stop(sim)
+        code, out = end()
     assert code == 0, out
     throttles = {m.throttle for m in seen.applied}
     assert 0.4 in throttles and 0.9 not in throttles          # the first one never drove
@@ -292,10 +294,7 @@ def test_no_demand_for_input_timeout_s_brakes_the_car_until_the_driver_is_back(r
     counts it and says so in /diagnostics and on /dashboard (``input_timeout_active``,
     ``input_timeouts``); the next demand drives again."""
     summary = tmp_path / "timeout.json"
-    sim = rt.start_sim("--scenario", rt.SHORT, "--external-driver", "--paused", summary=summary)
-    try:
-        n, pub = driving(ros, "test_driver")
-        seen = watch(ros, n)
+    with a_paused_sim_driven(rt, ros, summary, "test_driver") as (n, pub, seen, end):
         pub.publish(demand(0, throttle=0.8))
         settle(ros)
         ros.call(n, StepSim, "/eco_sim/step", steps=1500)      # 1.5 s of sim time, no demand
@@ -324,10 +323,7 @@ def test_no_demand_for_input_timeout_s_brakes_the_car_until_the_driver_is_back(r
         assert (d.throttle, d.brake) == (0.2, 0.0)
         assert (d.input_timeout_active, d.input_timeouts) == (False, 1)
         ros.spin_until(lambda: last_diagnostics(seen)["input_timeout"] == "no", "no timeout")
-        ros.call(n, SetPaused, "/eco_sim/set_paused", paused=False)
-        code, out = rt.finish(sim, 60)
-    finally:
-        rt.stop(sim)
+        code, out = end()
     assert code == 0, out
     assert json.loads(summary.read_text())["counters"]["input_timeouts"] >= 1
     assert "no pedal demand from the driver for 1 s of sim time at step 1000" in out
@@ -335,10 +331,7 @@ def test_no_demand_for_input_timeout_s_brakes_the_car_until_the_driver_is_back(r
 
 def test_a_reset_starts_the_counters_from_zero(rt, ros, tmp_path):
     summary = tmp_path / "reset.json"
-    sim = rt.start_sim("--scenario", rt.SHORT, "--external-driver", "--paused", summary=summary)
-    try:
-        n, pub = driving(ros, "test_driver")
-        seen = watch(ros, n)
+    with a_paused_sim_driven(rt, ros, summary, "test_driver") as (n, pub, seen, end):
         pub.publish(demand(0, throttle=math.nan))
         pub.publish(demand(0, throttle=0.1, gear=9))
         pub.publish(demand(0, throttle=0.2))                # taken after the two: in order
@@ -351,10 +344,7 @@ def test_a_reset_starts_the_counters_from_zero(rt, ros, tmp_path):
         assert ros.call(n, ResetSim, "/eco_sim/reset").success
         ros.spin_until(lambda: seen.diag and last_diagnostics(seen)["step"] == "0", "diagnostics")
         d = last_diagnostics(seen)
-        ros.call(n, SetPaused, "/eco_sim/set_paused", paused=False)
-        code, out = rt.finish(sim, 60)
-    finally:
-        rt.stop(sim)
+        code, out = end()
     assert code == 0, out
     assert "pedal demand non_finite" in out and "pedal demand unknown_gear" in out   # counted
     assert d["rejected_non_finite"] == "0" and d["rejected_unknown_gear"] == "0"

@@ -23,6 +23,7 @@ import time
 import rclpy
 from eco_msgs.msg import Dashboard, PedalDemand
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from serving import serve   # this folder (a helper runs as a script)
 
 
 def main():
@@ -97,16 +98,9 @@ def main():
         rclpy.spin_once(node, timeout_sec=0.05)
     if pub is None:
         pub = node.create_publisher(PedalDemand, a.ns + "/driver/pedal_demand", qos)
-    try:
-        while not state["done"] and time.monotonic() - start < a.timeout:
-            rclpy.spin_once(node, timeout_sec=0.05)
-            if state["answered"] and sub.get_publisher_count() == 0:
-                break   # the simulator has gone
-        print(f"answered {state['answered']}, resets {state['resets']}")
-    finally:
-        node.destroy_node()
-        rclpy.shutdown()
-    return 0
+    return serve(node, done=lambda: state["done"], start=start, timeout_s=a.timeout,
+                 sim_gone=lambda: state["answered"] and sub.get_publisher_count() == 0,
+                 report=lambda: f"answered {state['answered']}, resets {state['resets']}")
 
 
 if __name__ == "__main__":

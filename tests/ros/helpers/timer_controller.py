@@ -9,6 +9,7 @@ import rclpy
 from eco_msgs.msg import PedalDemand
 from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from serving import serve   # this folder (a helper runs as a script)
 
 
 def main():
@@ -28,17 +29,9 @@ def main():
         sent[0] += 1
 
     node.create_timer(0.1, tick)
-    start = time.monotonic()
-    try:
-        while time.monotonic() - start < 60.0:
-            rclpy.spin_once(node, timeout_sec=0.05)
-            if sent[0] and pub.get_subscription_count() == 0:
-                break   # the simulator has gone
-        print(f"sent {sent[0]}")
-    finally:
-        node.destroy_node()
-        rclpy.shutdown()
-    return 0
+    return serve(node, done=lambda: False, start=time.monotonic(), timeout_s=60.0,
+                 sim_gone=lambda: sent[0] and pub.get_subscription_count() == 0,
+                 report=lambda: f"sent {sent[0]}")
 
 
 if __name__ == "__main__":
