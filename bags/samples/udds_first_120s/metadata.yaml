@@ -134,8 +134,8 @@ rosbag2_bagfile_information:
       nanoseconds: 120000000000
     message_count: 15541
   custom_data:
-    eco_sim.config_sha256: 4dbc9cd59165c363d5edaa278345e153d61a972dc1e1ae1121030fd6392b9ce9
-    eco_sim.git_revision: 6116fa20452656cddd5e7f0e64a45f8e8a3ef040
+    eco_sim.config_sha256: 9ef1158ebdc5778529971c2cfcf548ffac84b3b1c3d31ab9c3a4c9313e19a7b6
+    eco_sim.git_revision: 5218942cc687e49e5c1d257a653dbb3f7419028a
     eco_sim.driver: eco-cycle-follower cycle=config/cycles/udds.csv gains=config/drivers/cycle_follower.yaml
-    eco_sim.step_ns: '2500000'
+    eco_sim.step_ns: '5000000'
   ros_distro: jazzy
