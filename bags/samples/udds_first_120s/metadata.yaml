@@ -134,8 +134,8 @@ rosbag2_bagfile_information:
       nanoseconds: 120000000000
     message_count: 15541
   custom_data:
-    eco_sim.config_sha256: 9ef1158ebdc5778529971c2cfcf548ffac84b3b1c3d31ab9c3a4c9313e19a7b6
-    eco_sim.git_revision: 5218942cc687e49e5c1d257a653dbb3f7419028a
+    eco_sim.config_sha256: da9c829b95019a36d73f385089ef66014f1011f78a116ce4f0115ad860f43873
+    eco_sim.git_revision: 71bc28618eedd6afcda3fc850d8b0dac1c80e242
     eco_sim.driver: eco-cycle-follower cycle=config/cycles/udds.csv gains=config/drivers/cycle_follower.yaml
     eco_sim.step_ns: '5000000'
   ros_distro: jazzy
