@@ -45,10 +45,13 @@ __ns:=/car1`` puts every topic and service under ``/car1`` and the nodes under `
 SIGINT (Ctrl-C) and SIGTERM end a run the same way: the loop stops at the next step boundary, the
 last state is published, ``--summary`` is written and the sim exits 0 within a second.
 
-Before step 0 the sim refuses to start (exit 2) if another publisher of ``/clock`` — another
-simulator, a bag player — is on its ROS domain; one that appears later is logged as an error and
-counted in ``/diagnostics`` (``other_clock_publishers``). Each run carries a ``run_id`` (random,
-in ``/eco_sim/config``; not part of its ``sha256``), so a recorder can tell two sources apart.
+One simulator per domain: each sim announces itself on ``/eco_sim/presence`` (run id, start
+time; :mod:`eco_sim.executor.presence`). Before step 0 it refuses to start (exit 2) if a sim that
+started before it is on its ROS domain, or a publisher of ``/clock`` that announces nothing (a bag
+player); a sim that started after it, or any other sim heard later, is logged as an error and
+counted in ``/diagnostics`` (``other_simulators``; ``other_clock_publishers`` from the graph).
+Each run carries a ``run_id`` (random, in ``/eco_sim/config`` and the announcement; not part of
+the configuration's ``sha256``), so a recorder can tell two sources apart.
 
 Exit status: 0 when the run ends (duration reached, Ctrl-C or SIGTERM), 2 on a configuration error
 (the params file and `-p` values are checked before rclpy reads them: file:line, unknown keys with
