@@ -926,7 +926,8 @@ class DeterministicExecutor:
         deadline = self._created + GRAPH_SETTLE_S
         extended = False
         while not self.stop_requested and not presence.earlier():
-            self.ros.spin_once(timeout_sec=0.05)      # announcements come in callbacks
+            time.sleep(0.05)
+            presence.poll()                 # services are answered from step 0 on, not here
             if time.monotonic() < deadline:
                 continue
             if self._unannounced_clock_publishers() > 0 and not extended:

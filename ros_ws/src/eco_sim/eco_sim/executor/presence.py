@@ -74,7 +74,8 @@ class Presence:
                              reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.publisher = node.create_publisher(String, topic_prefix + PRESENCE_TOPIC, qos)
-        node.create_subscription(String, topic_prefix + PRESENCE_TOPIC, self._on_message, sub_qos)
+        self._sub = node.create_subscription(String, topic_prefix + PRESENCE_TOPIC,
+                                             self._on_message, sub_qos)
         self.publisher.publish(String(data=self.me.to_json()))
 
     def _on_message(self, msg) -> None:
@@ -84,6 +85,16 @@ class Presence:
         self.others[a.run_id] = a
         if self.on_other is not None:
             self.on_other(a)
+
+    def poll(self) -> None:
+        """Take the announcements that have arrived, without the ROS executor (before its step 0
+        the sim spins nothing else: a service request then waits for the run)."""
+        while True:
+            with self._sub.handle:
+                taken = self._sub.handle.take_message(self._sub.msg_type, False)
+            if taken is None:
+                return
+            self._on_message(taken[0])
 
     def earlier(self) -> list[Announcement]:
         """The other sims that started before this one (this one gives way to them)."""
