@@ -14,7 +14,7 @@ A run, as pseudocode (``k`` = ``ctx.step``)::
         for 1 s), every one of those subscriptions matched
     publish every topic at k = 0
     loop until the duration (if any) is reached:
-        while paused and no step budget: spin ROS callbacks (services); after 1 s of wall time
+        while paused and no step budget: serve requests (asleep until one); after 1 s of wall time
             without a publication repeat /clock and /diagnostics, then every 1 s (not digested)
         if lockstep and k is the first step of a control period:
             publish every topic (the state at t_k) unless done at k already
@@ -30,19 +30,25 @@ A run, as pseudocode (``k`` = ``ctx.step``)::
         advance the diagram by one step (or, with the scenario's driver, by as many steps as
             remain until the next publication, spin, pacing or period step: no input can change)
         k += 1:  publish every topic if k % publish_every == 0; /diagnostics every diag_every
-        real-time: at every pace_every-th step spin until the wall deadline of t_k / factor;
-            a deadline already past counts an overrun (and re-anchors), and callbacks are
-            still spun every spin_period_s, so services answer at any rate
-        as fast as possible: spin ROS callbacks when spin_period_s of wall time has passed
-            (callbacks never change a number within a step; only when they act is wall-timed)
+        real-time: at every pace_every-th step sleep until the wall deadline of t_k / factor,
+            on a wait set of the services alone (idle.ServiceWait), spinning the ROS executor
+            when a request arrives; a deadline already past counts an overrun (and
+            re-anchors), and requests are still looked for every spin_period_s, so services
+            answer at any rate
+        as fast as possible: look for a service request when spin_period_s of wall time has
+            passed, spin the ROS executor if one waits (callbacks never change a number within
+            a step; only when they act is wall-timed); the executor is also spun once every
+            IDLE_SPIN_PERIOD_S whatever happens (QoS events, the graph check)
     publish every topic at the last step; wait (bounded) until every reliable subscriber has
         acknowledged everything, so a recorder stopped after the sim has the whole run (Fast DDS
         acknowledges on its heartbeat: 100 ms with env.sh's profile, 3 s by default)
 
 Costs that decide the schedule (measured here, see benchmarks/bench_ros.py): one executor spin
-(rclpy wait set over the 7 nodes' services) ≈ 200–500 µs and one publish ≈ 8 µs, against
-≈ 20–30 µs per core step, so callbacks are spun every ``spin_period_s`` of wall time (default
-10 ms) when running as fast as possible, topics published every
+(rclpy gathers a new wait set over the 9 nodes' ~70 services and QoS-event handlers) ≈ 400–900
+µs, a look at the services' own wait set ≈ 50 µs of CPU, one topic's publication as CDR bytes
+(:mod:`eco_sim.nodes.cdr`) ≈ 2–3 µs (a message object: 5–10 µs), against ≈ 12–30 µs per core
+step; so requests are looked for every ``spin_period_s`` of wall time (default 10 ms) when
+running as fast as possible and the executor spun only when one waits, topics published every
 ``publish_period_s`` (default 0.02 s: 50 Hz), and the pedal subscription is polled each step by a
 direct take (≈ 2 µs), which keeps the latching rule exact without spinning.
 """
@@ -65,6 +71,7 @@ from rclpy.serialization import serialize_message
 from rclpy.task import Future
 
 from eco_sim.executor.canonical import canonical_cdr, type_name
+from eco_sim.executor.idle import ServiceWait
 from eco_sim.executor.settings import PARAMETERS
 from eco_sim.executor.settings import PARAMETERS as SETTINGS_NAMES
 from eco_sim.executor.wiring import build_component_diagram
@@ -122,6 +129,10 @@ GRAPH_CHECK_PERIOD_S = 1.0
 """Wall time between two looks at the ROS graph for another simulator on the domain [s]."""
 END_OF_RUN_ACK_TIMEOUT_S = 5.0
 """Wall time the sim waits at the end of a run for its subscribers to acknowledge the last messages [s]."""
+IDLE_SPIN_PERIOD_S = 1.0
+"""While running, the ROS executor is spun when a service request is waiting
+(:class:`~eco_sim.executor.idle.ServiceWait`), and at least this often anyway (QoS events, the
+look at the graph) [s]."""
 
 
 class OtherSimulatorError(RuntimeError):
@@ -143,7 +154,9 @@ class Digest:
         self.rows: dict[int, list[float]] = {}
 
     def __call__(self, topic: str, msg) -> None:
-        data = canonical_cdr(serialize_message(msg), type_name(msg))
+        # bytes: what an encoder published, canonical already (zero padding, checked at bind)
+        data = msg if isinstance(msg, bytes) else canonical_cdr(serialize_message(msg),
+                                                                type_name(msg))
         entry = self.topics.get(topic)
         if entry is None:
             entry = self.topics[topic] = [0, hashlib.sha256()]
@@ -230,6 +243,10 @@ class DeterministicExecutor:
         self.finished = False
         self.verdict = ""               # why a run ended early ("" otherwise)
         self._last_spin = time.monotonic()
+        self._last_look = self._last_spin     # the last look for a waiting service request
+        self._service_wait = None             # during run(): the services' wait set
+        self._answer_pending = False          # a step/run_until request to answer at a spin
+        self._control_wait = None             # lockstep run(): services and the demands
         self._arrivals = []             # (step, accepted) of the demands offered this period
         self._controller_seen = {}      # participant -> (wall time, state topics it subscribes)
         self._beat = self._last_spin    # wall time of the last publication (paused repeats)
@@ -556,6 +573,7 @@ class DeterministicExecutor:
         self.budget = 0
         if fut is not None and not fut.done():
             fut.set_result(message)
+            self._answer_pending = True     # spun until the request's task has answered
 
     def _fill(self, response, success=True, message=""):
         response.success = success
@@ -586,6 +604,7 @@ class DeterministicExecutor:
         self.budget = steps
         self.budget_future = fut = Future()
         message = await fut
+        self._answer_pending = False
         return self._fill(response, True, f"{what}: {message}")
 
     async def _srv_step(self, request, response):
@@ -727,9 +746,23 @@ class DeterministicExecutor:
         self._last_spin = time.monotonic()
 
     def _spin_if_due(self) -> None:
-        """Spin callbacks once if spin_period_s of wall time has passed since the last spin:
+        """Serve waiting requests if spin_period_s of wall time has passed since the last look:
         services are answered at any rate, also when the sim cannot keep up."""
-        if time.monotonic() - self._last_spin >= self.settings.spin_period_s:
+        if time.monotonic() - self._last_look >= self.settings.spin_period_s:
+            self._serve(0.0)
+
+    def _serve(self, timeout_s: float, waiter=None) -> None:
+        """Wait up to ``timeout_s`` of wall time (0: only look) for a service request, asleep
+        (:class:`~eco_sim.executor.idle.ServiceWait`); spin the ROS executor once if one is
+        waiting, a finished step request is to be answered, or IDLE_SPIN_PERIOD_S has passed
+        since the last spin. Outside a run: spin."""
+        waiter = waiter or self._service_wait
+        if waiter is None:
+            self.spin(timeout_s)
+            return
+        ready = self._answer_pending or waiter.wait(timeout_s)
+        self._last_look = now = time.monotonic()
+        if ready or now - self._last_spin >= IDLE_SPIN_PERIOD_S:
             self.spin(0.0)
 
     def _pace(self) -> None:
@@ -747,7 +780,7 @@ class DeterministicExecutor:
             self._spin_if_due()     # an unreachable rate must not starve the services
             return
         while now < deadline and not self.stop_requested:
-            self.spin(min((deadline - now) * 1e-9, 0.05))
+            self._serve(min((deadline - now) * 1e-9, 0.05))
             if self._anchor is None or self.paused:   # a service changed the pacing
                 return
             now = time.monotonic_ns()
@@ -769,7 +802,9 @@ class DeterministicExecutor:
             if left <= 0.0:
                 self._miss(k)
                 return
-            self.spin(min(left, 0.01))
+            # asleep until a demand or a request arrives (a spin would not wake on a demand:
+            # the subscription is polled, not in the ROS executor's wait set)
+            self._serve(min(left, 0.01), self._control_wait)
             if self.generation != generation:
                 return      # reset meanwhile: the loop starts again at step 0
         self._arrivals = []
@@ -965,13 +1000,16 @@ class DeterministicExecutor:
         self._beat = time.monotonic()
         period = s.lockstep_period_steps
         advance = self.sim.advance
+        self._service_wait = ServiceWait(self.ros.get_nodes(), self.node.context)
+        if s.lockstep and self.external:    # the lockstep wait wakes on a demand too
+            self._control_wait = ServiceWait(self.ros.get_nodes(), self.node.context, [self._sub])
         while rclpy.ok(context=self.node.context) and not self.stop_requested:
             ctx = self.ctx
             k = ctx.step
             if end_step is not None and k >= end_step:
                 break
             if self.paused and self.budget == 0:
-                self.spin(0.05)
+                self._serve(0.05)
                 self._paused_heartbeat()
                 continue
             if s.lockstep and k % period == 0:
@@ -1017,8 +1055,12 @@ class DeterministicExecutor:
             if self.rate_factor > 0.0 and not self.paused:
                 if k % pub_every == 0:
                     self._pace()
-            elif time.monotonic() - self._last_spin >= spin_wall_s:
-                self.spin(0.0)
+            elif time.monotonic() - self._last_look >= spin_wall_s:
+                self._serve(0.0)
+        for waiter in (self._service_wait, self._control_wait):
+            if waiter is not None:
+                waiter.close()
+        self._service_wait = self._control_wait = None
         self.finished = True
         self.publish_all()
         if self.ctx.step % diag_every:
