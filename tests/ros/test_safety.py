@@ -6,6 +6,7 @@ The rules themselves (pure Python) are tested first; then the sim in its own pro
 DDS by nodes of this test (their own rclpy context).
 """
 
+import contextlib
 import json
 import math
 import signal
@@ -15,7 +16,7 @@ from types import SimpleNamespace
 import pytest
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
-from eco_msgs.msg import Dashboard, PedalDemand
+from eco_msgs.msg import Dashboard, EngineState, PedalDemand
 from eco_msgs.srv import ResetSim, SetPaused, SetRate, StepSim
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -174,8 +175,9 @@ def driving(ros, name):
 
 
 def watch(ros, n):
-    seen = SimpleNamespace(applied=[], dash=[], diag=[])
+    seen = SimpleNamespace(applied=[], dash=[], diag=[], engine=[])
     n.create_subscription(PedalDemand, "/driver/pedal_applied", seen.applied.append, QOS)
+    n.create_subscription(EngineState, "/engine/state", seen.engine.append, QOS)
     n.create_subscription(Dashboard, "/dashboard", seen.dash.append, QOS)
     n.create_subscription(DiagnosticArray, "/diagnostics", seen.diag.append, QOS)
     return seen
@@ -187,12 +189,33 @@ def settle(ros, s=0.3):
         ros.spin(0.02)
 
 
+@contextlib.contextmanager
+def a_paused_sim_driven(rt, ros, summary, driver, *args):
+    """A paused sim with an external driver (more sim ``args`` may follow) and a node of the
+    test, ``driver``, driving it and watching its outputs. Yields (node, demand publisher,
+    :func:`watch`'s record, end); ``end()`` resumes the run, waits (bounded) for the sim to end,
+    spins 0.4 s more for its last messages and returns (exit code, output). The sim is stopped
+    on leaving."""
+    sim = rt.start_sim("--scenario", rt.SHORT, "--external-driver", "--paused", *args,
+                       summary=summary)
+    try:
+        n, pub = driving(ros, driver)
+        seen = watch(ros, n)
+
+        def end():
+            ros.call(n, SetPaused, "/eco_sim/set_paused", paused=False)
+            result = rt.finish(sim, 60)
+            for _ in range(20):
+                ros.spin(0.02)
+            return result
+        yield n, pub, seen, end
+    finally:
+        rt.stop(sim)
+
+
 def test_a_uint64_max_step_cannot_hijack_the_car_and_a_brake_gets_through(rt, ros, tmp_path):
     summary = tmp_path / "hijack.json"
-    sim = rt.start_sim("--scenario", rt.SHORT, "--external-driver", "--paused", summary=summary)
-    try:
-        n, pub = driving(ros, "test_driver")
-        seen = watch(ros, n)
+    with a_paused_sim_driven(rt, ros, summary, "test_driver") as (n, pub, seen, end):
         pub.publish(demand(U64_MAX, throttle=1.0))        # the one-message hijack
         pub.publish(demand(0, throttle=0.3))
         settle(ros)
@@ -203,10 +226,7 @@ def test_a_uint64_max_step_cannot_hijack_the_car_and_a_brake_gets_through(rt, ro
         settle(ros)
         assert ros.call(n, StepSim, "/eco_sim/step", steps=5).step == 10
         ros.spin_until(lambda: any(m.step == 5 for m in seen.applied), "applied at step 5")
-        ros.call(n, SetPaused, "/eco_sim/set_paused", paused=False)
-        code, out = rt.finish(sim, 60)
-    finally:
-        rt.stop(sim)
+        code, out = end()
     assert code == 0, out
     at = {m.step: (m.throttle, m.brake) for m in seen.applied}
     assert at[0] == (0.3, 0.0)             # the genuine demand, not the hijacker's throttle 1
@@ -222,10 +242,7 @@ def last_diagnostics(seen) -> dict:
 
 def test_only_the_first_publisher_drives_others_are_counted_by_node(rt, ros, tmp_path):
     summary = tmp_path / "owner.json"
-    sim = rt.start_sim("--scenario", rt.SHORT, "--external-driver", "--paused", summary=summary)
-    try:
-        n, pub = driving(ros, "test_driver_a")
-        seen = watch(ros, n)
+    with a_paused_sim_driven(rt, ros, summary, "test_driver_a") as (n, pub, seen, end):
         intruder = ros.node("test_intruder").create_publisher(PedalDemand, "/driver/pedal_demand",
                                                               QOS)
         ros.spin_until(lambda: intruder.get_subscription_count() > 0, "the intruder matched")
@@ -237,12 +254,7 @@ def test_only_the_first_publisher_drives_others_are_counted_by_node(rt, ros, tmp
             intruder.publish(demand(5, throttle=0.0, brake=1.0))   # a brake from another: no
         settle(ros)
         ros.call(n, StepSim, "/eco_sim/step", steps=5)
-        ros.call(n, SetPaused, "/eco_sim/set_paused", paused=False)
-        code, out = rt.finish(sim, 60)
-        for _ in range(20):
-            ros.spin(0.02)
-    finally:
-        rt.stop(sim)
+        code, out = end()
     assert code == 0, out
     assert {(m.throttle, m.brake) for m in seen.applied if m.step > 0} <= {(0.3, 0.0)}
     assert json.loads(summary.read_text())["counters"]["rejected_not_owner"] == 6
@@ -254,11 +266,8 @@ def test_only_the_first_publisher_drives_others_are_counted_by_node(rt, ros, tmp
 
 def test_a_driver_node_parameter_names_the_one_who_drives(rt, ros, tmp_path):
     summary = tmp_path / "named.json"
-    sim = rt.start_sim("--scenario", rt.SHORT, "--external-driver", "--paused", "--ros-args",
-                       "-p", "eco_sim:driver_node:=test_driver_b", summary=summary)
-    try:
-        n, first = driving(ros, "test_driver_a")
-        seen = watch(ros, n)
+    with a_paused_sim_driven(rt, ros, summary, "test_driver_a", "--ros-args", "-p",
+                             "eco_sim:driver_node:=test_driver_b") as (n, first, seen, end):
         named = ros.node("test_driver_b").create_publisher(PedalDemand, "/driver/pedal_demand", QOS)
         ros.spin_until(lambda: named.get_subscription_count() > 0, "the named driver matched")
         first.publish(demand(0, throttle=0.9))               # first, but not the named node
@@ -272,12 +281,7 @@ def test_a_driver_node_parameter_names_the_one_who_drives(rt, ros, tmp_path):
             settle(ros, 0.1)
             if any(m.throttle == 0.4 for m in seen.applied):
                 break
-        ros.call(n, SetPaused, "/eco_sim/set_paused", paused=False)
-        code, out = rt.finish(sim, 60)
-        for _ in range(20):
-            ros.spin(0.02)
-    finally:
-        rt.stop(sim)
+        code, out = end()
     assert code == 0, out
     throttles = {m.throttle for m in seen.applied}
     assert 0.4 in throttles and 0.9 not in throttles          # the first one never drove
@@ -287,12 +291,10 @@ def test_a_driver_node_parameter_names_the_one_who_drives(rt, ros, tmp_path):
 def test_no_demand_for_input_timeout_s_brakes_the_car_until_the_driver_is_back(rt, ros, tmp_path):
     """A free run whose driver went quiet (kill -9 of the teleop): after input_timeout_s (1 s) of
     sim time without a demand the sim applies zero throttle and full brake (as /dashboard shows),
-    counts it and says so in /diagnostics; the next demand drives again."""
+    counts it and says so in /diagnostics and on /dashboard (``input_timeout_active``,
+    ``input_timeouts``); the next demand drives again."""
     summary = tmp_path / "timeout.json"
-    sim = rt.start_sim("--scenario", rt.SHORT, "--external-driver", "--paused", summary=summary)
-    try:
-        n, pub = driving(ros, "test_driver")
-        seen = watch(ros, n)
+    with a_paused_sim_driven(rt, ros, summary, "test_driver") as (n, pub, seen, end):
         pub.publish(demand(0, throttle=0.8))
         settle(ros)
         ros.call(n, StepSim, "/eco_sim/step", steps=1500)      # 1.5 s of sim time, no demand
@@ -304,6 +306,12 @@ def test_no_demand_for_input_timeout_s_brakes_the_car_until_the_driver_is_back(r
         assert (dash[1000].throttle, dash[1000].brake) == (0.8, 0.0)
         assert (dash[1020].throttle, dash[1020].brake) == (0.0, 1.0)
         assert (dash[1500].throttle, dash[1500].brake) == (0.0, 1.0)
+        shown = {k: (dash[k].input_timeout_active, dash[k].input_timeouts) for k in (1000, 1020, 1500)}
+        assert shown == {1000: (False, 0), 1020: (True, 1), 1500: (True, 1)}
+        ros.spin_until(lambda: any(e.step == 1500 for e in seen.engine), "/engine/state at 1.5 s")
+        engine = next(e for e in seen.engine if e.step == 1500)    # the same ports as /engine/state
+        assert (dash[1500].idle_control_active, dash[1500].accessory_torque_nm) == \
+            (engine.idle_control_active, engine.accessory_torque_nm)
         diag = [{kv.key: kv.value for kv in m.status[0].values} for m in seen.diag]
         at_1s = [(d["input_timeout"], d["input_timeouts"]) for d in diag if d["step"] == "1000"]
         assert at_1s == [("no", "0"), ("braking", "1")]     # the period's, then the timeout's
@@ -313,11 +321,9 @@ def test_no_demand_for_input_timeout_s_brakes_the_car_until_the_driver_is_back(r
         ros.spin_until(lambda: any(d.step == 1520 for d in seen.dash), "the state at 1.52 s")
         d = next(d for d in seen.dash if d.step == 1520)
         assert (d.throttle, d.brake) == (0.2, 0.0)
+        assert (d.input_timeout_active, d.input_timeouts) == (False, 1)
         ros.spin_until(lambda: last_diagnostics(seen)["input_timeout"] == "no", "no timeout")
-        ros.call(n, SetPaused, "/eco_sim/set_paused", paused=False)
-        code, out = rt.finish(sim, 60)
-    finally:
-        rt.stop(sim)
+        code, out = end()
     assert code == 0, out
     assert json.loads(summary.read_text())["counters"]["input_timeouts"] >= 1
     assert "no pedal demand from the driver for 1 s of sim time at step 1000" in out
@@ -325,10 +331,7 @@ def test_no_demand_for_input_timeout_s_brakes_the_car_until_the_driver_is_back(r
 
 def test_a_reset_starts_the_counters_from_zero(rt, ros, tmp_path):
     summary = tmp_path / "reset.json"
-    sim = rt.start_sim("--scenario", rt.SHORT, "--external-driver", "--paused", summary=summary)
-    try:
-        n, pub = driving(ros, "test_driver")
-        seen = watch(ros, n)
+    with a_paused_sim_driven(rt, ros, summary, "test_driver") as (n, pub, seen, end):
         pub.publish(demand(0, throttle=math.nan))
         pub.publish(demand(0, throttle=0.1, gear=9))
         pub.publish(demand(0, throttle=0.2))                # taken after the two: in order
@@ -341,10 +344,7 @@ def test_a_reset_starts_the_counters_from_zero(rt, ros, tmp_path):
         assert ros.call(n, ResetSim, "/eco_sim/reset").success
         ros.spin_until(lambda: seen.diag and last_diagnostics(seen)["step"] == "0", "diagnostics")
         d = last_diagnostics(seen)
-        ros.call(n, SetPaused, "/eco_sim/set_paused", paused=False)
-        code, out = rt.finish(sim, 60)
-    finally:
-        rt.stop(sim)
+        code, out = end()
     assert code == 0, out
     assert "pedal demand non_finite" in out and "pedal demand unknown_gear" in out   # counted
     assert d["rejected_non_finite"] == "0" and d["rejected_unknown_gear"] == "0"
@@ -352,15 +352,12 @@ def test_a_reset_starts_the_counters_from_zero(rt, ros, tmp_path):
     assert c["rejected_non_finite"] == 0 and c["rejected_unknown_gear"] == 0
 
 
-@pytest.mark.xfail(strict=False, reason="seen in a full run on a fresh clone: neither sim saw the "
-                   "other's /clock publisher within 20 s (the second neither refused nor warned); "
-                   "passes alone; under investigation")
 def test_a_second_simulator_on_the_domain_refuses_to_start_and_the_first_warns(rt, ros, tmp_path):
-    """The second sim refuses to start (exit 2) when discovery shows it the first before its
-    step 0 (GRAPH_SETTLE_S); if discovery is slower than that on a loaded machine, it starts and
-    logs the other loudly instead, and then the first logs the second as an error too. (A second
-    sim that refuses within GRAPH_SETTLE_S is not always seen by the first: its graph check runs
-    once a second.)"""
+    """Of two sims on one domain the one that started later gives way, whichever sees the other
+    first (each announces itself on /eco_sim/presence): it refuses to start (exit 2) when it
+    hears of the first before its step 0, and the first logs it as an error; if discovery is
+    slower than that (a loaded machine), it starts and both log the other as an error. The first
+    never refuses (before: seen in its own start-up, the second made it refuse)."""
     import subprocess
 
     first = rt.start_sim("--scenario", rt.SHORT, "--paused", "--duration", "0")
@@ -376,7 +373,7 @@ def test_a_second_simulator_on_the_domain_refuses_to_start_and_the_first_warns(r
             second.send_signal(signal.SIGTERM)
             out2, _ = second.communicate(timeout=30)
             code2 = None
-        settle(ros, 1.5)                          # the first looks at the graph once a second
+        settle(ros, 0.5)
         first.send_signal(signal.SIGTERM)
         code1, out1 = rt.finish(first, 30)
     finally:
@@ -384,14 +381,29 @@ def test_a_second_simulator_on_the_domain_refuses_to_start_and_the_first_warns(r
         if second is not None:
             rt.stop(second)
     assert "Traceback" not in out2
+    assert code1 == 0, out1                       # the first one runs on
     if code2 is None:                             # started: then it said so loudly
-        assert "ANOTHER SIMULATOR on ROS_DOMAIN_ID" in out2, out2
+        assert "ANOTHER SIMULATOR on ROS_DOMAIN_ID" in out2 and "before this one" in out2, out2
     else:
         assert code2 == 2, out2
         assert "another simulator is running on ROS_DOMAIN_ID" in out2
-    assert code1 == 0, out1
-    if code2 is None:
-        assert "ANOTHER SIMULATOR on ROS_DOMAIN_ID" in out1
+        assert "1 started before this one" in out2, out2
+    assert "ANOTHER SIMULATOR on ROS_DOMAIN_ID" in out1 and "after this one" in out1, out1
+
+
+def test_the_earlier_of_two_announced_simulators_is_the_one_that_runs():
+    """The order of two sims: their start time, the run id breaking a tie, so exactly one of
+    them gives way; anything that is not an announcement is ignored."""
+    from eco_sim.executor.presence import Announcement
+
+    a = Announcement("aa", 1_000, 1, "/eco_sim")
+    b = Announcement("bb", 2_000, 2, "/eco_sim")
+    tie = Announcement("ab", 1_000, 3, "/eco_sim")
+    assert a.order < b.order and a.order < tie.order and not tie.order < a.order
+    assert Announcement.from_json(b.to_json()) == b
+    for bad in ("", "{}", "[1]", '{"run_id": "x", "started_unix_ns": "soon", "pid": 1, '
+                '"node": "/n"}'):
+        assert Announcement.from_json(bad) is None
 
 
 def test_services_answer_during_a_long_step_request_and_refuse_out_of_range(rt, ros, tmp_path):
@@ -489,30 +501,52 @@ def test_the_drivers_end_cleanly_on_sigterm_and_sigint_within_a_second(rt, ros, 
         assert took_s < EXIT_BOUND_S, (module, f"{took_s:.2f} s")
 
 
-@pytest.mark.xfail(strict=False, reason="passes alone every time; after other tests in one "
-                   "session the follower has been seen to wait > 30 s for /vehicle/state to "
-                   "leave its graph (under investigation)")
-def test_the_cycle_follower_notices_a_sim_that_is_gone(rt, ros, tmp_path):
-    summary = tmp_path / "follower.json"
+@contextlib.contextmanager
+def a_follower_driving(rt, ros, *follower_args):
+    """A real-time sim with an external driver, and eco-cycle-follower driving it (its commands
+    applied); yields (sim, follower) and stops both on leaving (a stopped sim is continued)."""
     sim = rt.start_sim("--scenario", rt.SHORT, "--external-driver", "--realtime", "1",
                        "--duration", "0")
-    follower = start_node(rt, "cycle_follower", "--ros-args", "-p", f"summary:={summary}")
+    follower = start_node(rt, "cycle_follower", *follower_args)
     try:
         n = ros.node("test_graph")
         applied = []
         n.create_subscription(PedalDemand, "/driver/pedal_applied", applied.append, QOS)
         ros.spin_until(lambda: publishes_demands(n, "eco_cycle_follower"), "the follower")
         ros.spin_until(lambda: len(applied) > 1, "the sim applies the follower's commands")
+        yield sim, follower
+    finally:
+        if sim.poll() is None:
+            sim.send_signal(signal.SIGCONT)
+        rt.stop(follower)
+        rt.stop(sim)
+
+
+def test_the_cycle_follower_notices_a_sim_that_is_gone(rt, ros, tmp_path):
+    summary = tmp_path / "follower.json"
+    with a_follower_driving(rt, ros, "--ros-args", "-p", f"summary:={summary}") as (sim, follower):
         sim.send_signal(signal.SIGTERM)
         code_sim, _ = rt.finish(sim, 30)
         code, out = rt.finish(follower, 30)       # before: it waited for ever
-    finally:
-        rt.stop(follower)
-        rt.stop(sim)
     assert code_sim == 0
     assert code == 1, out
     assert "the simulator has gone" in out and "Traceback" not in out
     assert "drive summary" in out and summary.is_file()
+
+
+def test_the_cycle_follower_notices_a_sim_that_stopped_answering(rt, ros, tmp_path):
+    """A sim frozen by SIGSTOP stays in the ROS graph until its DDS lease runs out (20 s); the
+    follower takes it as gone after SIM_SILENT_S (10 s) without a message from it."""
+    from eco_driver.nodes.cycle_follower import SIM_SILENT_S
+
+    with a_follower_driving(rt, ros) as (sim, follower):
+        t0 = time.monotonic()
+        sim.send_signal(signal.SIGSTOP)
+        code, out = rt.finish(follower, 60)
+        took_s = time.monotonic() - t0
+    assert code == 1, out
+    assert f"nothing from it for {SIM_SILENT_S:g} s of wall time" in out, out
+    assert SIM_SILENT_S <= took_s < 20.0, f"{took_s:.1f} s"     # before the lease ran out
 
 
 def test_with_a_scenario_the_params_files_differing_component_values_are_named(rt, tmp_path):

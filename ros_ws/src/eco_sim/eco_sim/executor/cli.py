@@ -49,10 +49,13 @@ __ns:=/car1`` puts every topic and service under ``/car1`` and the nodes under `
 SIGINT (Ctrl-C) and SIGTERM end a run the same way: the loop stops at the next step boundary, the
 last state is published, ``--summary`` is written and the sim exits 0 within a second.
 
-Before step 0 the sim refuses to start (exit 2) if another publisher of ``/clock`` — another
-simulator, a bag player — is on its ROS domain; one that appears later is logged as an error and
-counted in ``/diagnostics`` (``other_clock_publishers``). Each run carries a ``run_id`` (random,
-in ``/eco_sim/config``; not part of its ``sha256``), so a recorder can tell two sources apart.
+One simulator per domain: each sim announces itself on ``/eco_sim/presence`` (run id, start
+time; :mod:`eco_sim.executor.presence`). Before step 0 it refuses to start (exit 2) if a sim that
+started before it is on its ROS domain, or a publisher of ``/clock`` that announces nothing (a bag
+player); a sim that started after it, or any other sim heard later, is logged as an error and
+counted in ``/diagnostics`` (``other_simulators``; ``other_clock_publishers`` from the graph).
+Each run carries a ``run_id`` (random, in ``/eco_sim/config`` and the announcement; not part of
+the configuration's ``sha256``), so a recorder can tell two sources apart.
 
 Exit status: 0 when the run ends (duration reached, Ctrl-C or SIGTERM), 2 on a configuration error
 (the params file and `-p` values are checked before rclpy reads them: file:line, unknown keys with
@@ -287,7 +290,8 @@ def build_replay(scenario, params_file, *, context, digest, nodes: list) -> Dete
                                      duration_s=scenario.duration_s)
     return DeterministicExecutor(node, components + [driver], driver, settings,
                                  base_dir=os.path.dirname(os.path.abspath(params_file)),
-                                 external=True, digest=digest, initial=scenario.initial)
+                                 external=True, digest=digest, initial=scenario.initial,
+                                 announce=False)
 
 
 def sim_main(argv=None) -> int:
@@ -470,7 +474,8 @@ def build(args, scenario, external: bool, nodes: list, namespace: str = ""):
     if getattr(args, "stop_at_position", None) is not None:
         ex.stop_at_position_m = float(args.stop_at_position)
     ex.run_config, ex.config_publisher = publish_run_config(node, args, settings, ex.mode_name(),
-                                                            external, topic_prefix=namespace)
+                                                            external, topic_prefix=namespace,
+                                                            run_id=ex.presence.me.run_id)
     node.get_logger().info(
         f"running {scenario.name if scenario else 'params-file vehicle'}: step "
         f"{settings.step_ns} ns, publish every {settings.publish_every} steps, "
@@ -480,7 +485,8 @@ def build(args, scenario, external: bool, nodes: list, namespace: str = ""):
     return ex, settings
 
 
-def publish_run_config(node, args, settings, mode: str, external: bool, topic_prefix: str = ""):
+def publish_run_config(node, args, settings, mode: str, external: bool, topic_prefix: str = "",
+                       run_id: str | None = None):
     """Publish the run's configuration once on /eco_sim/config (std_msgs/String, YAML; reliable,
     transient local, depth 1: a late subscriber still gets it); see
     :mod:`eco_sim.executor.run_config`. Returns (the configuration dict, the publisher: keep it
@@ -498,7 +504,7 @@ def publish_run_config(node, args, settings, mode: str, external: bool, topic_pr
                             params_path=args.config, executor=executor)
     # Which run this is (not part of the configuration's sha256): two sims on one domain, or one
     # restarted, publish different ids, so a recorder can refuse to mix two sources.
-    cfg["run_id"] = uuid.uuid4().hex
+    cfg["run_id"] = run_id or uuid.uuid4().hex
     qos = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
                      reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
