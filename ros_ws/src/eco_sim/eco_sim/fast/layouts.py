@@ -27,7 +27,7 @@ from eco_sim.models.road import RoadBlock
 from eco_sim.models.shift_indicator import ShiftIndicatorBlock, UPDATE_PERIOD_NS
 from eco_sim.models.tyre import SteadySlipTyreBlock, TransientSlipTyreBlock, TyreState
 from eco_sim.models.vehicle import (AppliedPedalsBlock, DriverInputBlock, IgnitionKeyBlock,
-                                    KeyBlock)
+                                    InputTimeoutBlock, KeyBlock)
 from eco_sim.models.vehicle_dynamics import VehicleDynamicsBlock
 from eco_sim.scenario.driver_blocks import ScheduledDriverBlock, ShiftingDriverBlock
 
@@ -206,6 +206,7 @@ SPECS: dict[type, Spec] = {
     ScheduledDriverBlock: Spec(output="scheduled_driver_output", output_args=("t",)),
     DriverInputBlock: Spec(source_state=6),
     IgnitionKeyBlock: Spec(source_state=1),
+    InputTimeoutBlock: Spec(source_state=2),    # (active, count), set by the ROS sim's executor
     KeyBlock: Spec(output="key_output", output_args=("u",)),
     AppliedPedalsBlock: Spec(),                 # a display: report ports only
     DashboardBlock: Spec(),
@@ -298,6 +299,8 @@ def pack_source(block, state) -> tuple:
         return s + (0.0,) if len(s) == 5 else s
     if type(block) is IgnitionKeyBlock:
         return (float(state[0]),)
+    if type(block) is InputTimeoutBlock:
+        return (float(state[0]), float(state[1]))
     return ()
 
 
