@@ -59,19 +59,11 @@ def main(argv=None) -> dict:
     steps = sum(r["steps"] for r in serial)
     per_core = steps / serial_s
 
-    from dask.distributed import as_completed
     from eco_sim.batch import run_variant
-    from eco_sim.batch.cluster import start_client
-    client, cluster = start_client(args.workers, None)
-    try:
-        client.run(_warm_up)          # workers up and the simulator imported before the clock
-        t0 = time.perf_counter()
-        futures = [client.submit(run_variant, v, pure=False) for v in variants * args.workers]
-        rows = [f.result() for f in as_completed(futures)]
-        cluster_s = time.perf_counter() - t0
-    finally:
-        client.close()
-        cluster.close()
+    from eco_sim.batch.cluster import timed_map
+    # workers up and the simulator imported before the clock
+    rows, cluster_s = timed_map(args.workers, run_variant, variants * args.workers,
+                                warm_up=_warm_up)
     cluster_steps = sum(r["steps"] for r in rows)
     cluster_rate = cluster_steps / cluster_s
     sweep_s = SWEEP_VARIANTS * full_steps / cluster_rate

@@ -92,23 +92,12 @@ def batch(n: int, n_sweep: int, workers: int) -> dict:
           f"({steps / cpu:.4g} per CPU s); target 3 M: ratio {steps / wall / TARGET_STEPS:.2f}")
     sweep_rate = None
     if n_sweep:
-        from dask.distributed import as_completed
-        from eco_sim.batch.cluster import start_client
+        from eco_sim.batch.cluster import timed_map
         scales = [0.8 + 0.4 * i / max(1, n_sweep - 1) for i in range(n_sweep)]
         sweep = grid_variants(grid={"gear_ratio_scale": scales}, cycles=[UDDS], base_scenario=BASE)
-        client, cluster = start_client(workers, None)
-        try:
-            client.run(lambda: __import__("eco_sim.fast.batch"))
-            # every worker's kernel loaded (client.run reaches each worker; submitted warm-up
-            # tasks may all land on one worker and leave another to load during the timing)
-            client.run(run_variant, sweep[0], "numba")
-            t0 = time.perf_counter()
-            futures = [client.submit(run_variant, v, "numba", pure=False) for v in sweep]
-            done = [f.result() for f in as_completed(futures)]
-            sweep_s = time.perf_counter() - t0
-        finally:
-            client.close()
-            cluster.close()
+        # every worker's kernel loaded before the clock
+        done, sweep_s = timed_map(workers, run_variant, sweep, "numba",
+                                  warm_up=lambda: run_variant(sweep[0], "numba"))
         sweep_steps = sum(r["steps"] for r in done)
         sweep_rate = sweep_steps / sweep_s
         full = 1000 * full_steps / sweep_rate

@@ -16,3 +16,26 @@ def start_client(workers: int, scheduler: str | None):
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                            host="127.0.0.1", dashboard_address=None, silence_logs=40)
     return Client(cluster), cluster
+
+
+def timed_map(workers: int, fn, items, *args, warm_up=None):
+    """Run ``fn(item, *args)`` for every item on a fresh local cluster of ``workers`` processes:
+    (the results, in the order they finished; the wall time of the runs alone [s]).
+
+    ``warm_up``: called on every worker before the clock starts (``client.run`` reaches each
+    worker; submitted warm-up tasks may all land on one, leaving another to import or compile
+    during the timing). For the benchmarks; a sweep or a grading uses :func:`start_client`."""
+    import time
+
+    from dask.distributed import as_completed
+    client, cluster = start_client(workers, None)
+    try:
+        if warm_up is not None:
+            client.run(warm_up)
+        t0 = time.perf_counter()
+        futures = [client.submit(fn, item, *args, pure=False) for item in items]
+        results = [f.result() for f in as_completed(futures)]
+        return results, time.perf_counter() - t0
+    finally:
+        client.close()
+        cluster.close()
