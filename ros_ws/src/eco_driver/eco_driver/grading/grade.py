@@ -34,7 +34,6 @@ error.
 from __future__ import annotations
 
 import argparse
-import csv
 import math
 import os
 import re
@@ -163,20 +162,9 @@ def rank(rows: list[dict]) -> list[dict]:
     return accepted + rejected
 
 
-def _cell(v) -> str:
-    if isinstance(v, float):
-        return repr(v) if math.isfinite(v) else ""
-    if v is None:
-        return ""
-    return str(v)
-
-
 def write_csv(rows: list[dict], path: Path) -> None:
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(CSV_COLUMNS)
-        for r in rows:
-            w.writerow([_cell(r.get(c)) for c in CSV_COLUMNS])
+    from eco_sim.batch.sweep import write_table_csv    # the sweep's table: the same cells
+    write_table_csv(path, CSV_COLUMNS, ([r.get(c) for c in CSV_COLUMNS] for r in rows))
 
 
 def write_leaderboard(rows: list[dict], assignment, assignment_path: str, path: Path) -> None:

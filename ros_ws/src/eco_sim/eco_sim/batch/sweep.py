@@ -130,7 +130,8 @@ def csv_columns(spec: SweepSpec) -> tuple[str, ...]:
     return ("variant", "case", *spec.grid) + RESULT_COLUMNS
 
 
-def _cell(v) -> str:
+def csv_cell(v) -> str:
+    """A table cell: floats exactly (``repr``), a non-finite float or None empty."""
     if isinstance(v, float):
         return repr(v) if math.isfinite(v) else ""
     if v is None:
@@ -138,13 +139,19 @@ def _cell(v) -> str:
     return str(v)
 
 
-def write_csv(spec: SweepSpec, rows: list[dict], path: Path) -> None:
-    cols = csv_columns(spec)
+def write_table_csv(path: Path, columns, rows) -> None:
+    """``rows`` (sequences of values in ``columns``' order) under a header of ``columns``."""
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(cols)
-        for i, r in enumerate(rows):
-            w.writerow([_cell(i if c == "variant" else r.get(c)) for c in cols])
+        w.writerow(columns)
+        for row in rows:
+            w.writerow([csv_cell(v) for v in row])
+
+
+def write_csv(spec: SweepSpec, rows: list[dict], path: Path) -> None:
+    cols = csv_columns(spec)
+    write_table_csv(path, cols, ([i if c == "variant" else r.get(c) for c in cols]
+                                 for i, r in enumerate(rows)))
 
 
 def _label(key: str) -> str:
