@@ -125,6 +125,7 @@ def test_a_run_writes_its_ros_log_where_ros_log_dir_says(rt, tmp_path):
     logs = tmp_path / "ros_log"
     env = rt.env()
     env["ROS_LOG_DIR"] = str(logs)
+    started = time.time() - 1.0                # file times: a second's grace for coarse clocks
     proc = subprocess.Popen([os.sys.executable, "-m", "eco_sim.executor.cli", "--config",
                              str(rt.CONFIG), "--scenario", str(rt.SHORT), "--duration", "0.1"],
                             env=env, cwd=rt.REPO, stdout=subprocess.PIPE,
@@ -134,8 +135,10 @@ def test_a_run_writes_its_ros_log_where_ros_log_dir_says(rt, tmp_path):
     # ROS names a process's log file <executable>_<pid>_<time>.log
     assert list(logs.glob(f"*_{proc.pid}_*.log")), "the sim's ROS log file"
     assert f"ROS log: {logs}" in out                         # the sim says where it writes
+    # ~/.ros/log may hold an older file of a process that had the same PID: only files written
+    # since this run started count
     home_logs = Path.home() / ".ros" / "log"
-    assert not list(home_logs.glob(f"*_{proc.pid}_*.log"))
+    assert not [f for f in home_logs.glob(f"*_{proc.pid}_*.log") if f.stat().st_mtime >= started]
 
 
 def test_the_test_session_keeps_ros_logs_out_of_the_home_folder():
