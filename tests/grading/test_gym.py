@@ -71,13 +71,12 @@ def test_the_same_episode_through_the_ros_sim_gives_the_same_fuel():
     (the replay API that ``eco-bag verify`` uses), give the same fuel and distance to the bit."""
     import rclpy
 
-    from eco_sim.executor.cli import build_replay
+    from eco_sim.executor.cli import build_replay, replay_context
 
     env = EcoDriveEnv(UDDS_40)
     _, _, actions, info = episode(env)
     params = ROOT / "config" / "ros" / "eco_sim.yaml"
-    context = rclpy.Context()
-    rclpy.init(args=["gym-replay", "--ros-args", "--params-file", str(params)], context=context)
+    context = replay_context(["gym-replay", "--ros-args", "--params-file", str(params)])
     nodes = []
     try:
         ex = build_replay(env.scenario, params, context=context, digest=None, nodes=nodes)

@@ -189,3 +189,27 @@ def wait_until(node, predicate, timeout_s: float, what: str) -> None:
     while not predicate():
         assert time.monotonic() < deadline, f"timed out after {timeout_s} s waiting for {what}"
         node.spin(0.05)
+
+
+SIM_DEMAND_READER = "/eco_sim/driver"
+"""The node of the sim's /driver/pedal_demand subscription."""
+
+
+def wait_for_the_sims_demand_reader(spin_once, node, pub, timeout: float = 30.0) -> None:
+    """Wait until ``pub`` (a demand publisher of the test's ``node``) is matched by the sim's
+    subscription, and fail at once, naming it, if another reader of the topic is on the graph: a
+    demand published when only that one had matched would be lost to the sim (an in-process
+    replay of an earlier test left such a reader until garbage collection). ``spin_once(s)``
+    spins the test's executor."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        readers = {f"{i.node_namespace.rstrip('/')}/{i.node_name}"
+                   for i in node.get_subscriptions_info_by_topic(pub.topic_name)}
+        known = {r for r in readers if "_UNKNOWN_" not in r}
+        if known - {SIM_DEMAND_READER}:
+            pytest.fail(f"readers of {pub.topic_name} that are not the sim's: "
+                        f"{sorted(known - {SIM_DEMAND_READER})}")
+        if SIM_DEMAND_READER in known and known == readers and pub.get_subscription_count() >= 1:
+            return
+        spin_once(0.02)
+    pytest.fail(f"the sim's {SIM_DEMAND_READER} did not match the demand publisher in {timeout} s")

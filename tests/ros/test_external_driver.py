@@ -47,7 +47,7 @@ def test_latching_applied_topic_and_bad_demands(rt, tmp_path):
         pub.publish(m)
 
     try:
-        spin_until(lambda: pub.get_subscription_count() > 0, "the sim subscribes to demands")
+        rt.wait_for_the_sims_demand_reader(lambda t: ex.spin_once(timeout_sec=t), node, pub)
         send(0, 0.4)
         time.sleep(0.3)         # the paused sim takes it in its spin: the newest before step 0
         r = call(StepSim, "/eco_sim/step", steps=5)

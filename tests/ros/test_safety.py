@@ -167,10 +167,10 @@ def ros():
         rclpy.shutdown(context=ctx)
 
 
-def driving(ros, name):
+def driving(rt, ros, name):
     n = ros.node(name)
     pub = n.create_publisher(PedalDemand, "/driver/pedal_demand", QOS)
-    ros.spin_until(lambda: pub.get_subscription_count() > 0, "the sim subscribes to demands")
+    rt.wait_for_the_sims_demand_reader(ros.spin, n, pub)
     return n, pub
 
 
@@ -199,7 +199,7 @@ def a_paused_sim_driven(rt, ros, summary, driver, *args):
     sim = rt.start_sim("--scenario", rt.SHORT, "--external-driver", "--paused", *args,
                        summary=summary)
     try:
-        n, pub = driving(ros, driver)
+        n, pub = driving(rt, ros, driver)
         seen = watch(ros, n)
 
         def end():
@@ -245,7 +245,7 @@ def test_only_the_first_publisher_drives_others_are_counted_by_node(rt, ros, tmp
     with a_paused_sim_driven(rt, ros, summary, "test_driver_a") as (n, pub, seen, end):
         intruder = ros.node("test_intruder").create_publisher(PedalDemand, "/driver/pedal_demand",
                                                               QOS)
-        ros.spin_until(lambda: intruder.get_subscription_count() > 0, "the intruder matched")
+        rt.wait_for_the_sims_demand_reader(ros.spin, n, intruder)
         pub.publish(demand(0, throttle=0.3))
         settle(ros)
         ros.call(n, StepSim, "/eco_sim/step", steps=5)
@@ -269,7 +269,7 @@ def test_a_driver_node_parameter_names_the_one_who_drives(rt, ros, tmp_path):
     with a_paused_sim_driven(rt, ros, summary, "test_driver_a", "--ros-args", "-p",
                              "eco_sim:driver_node:=test_driver_b") as (n, first, seen, end):
         named = ros.node("test_driver_b").create_publisher(PedalDemand, "/driver/pedal_demand", QOS)
-        ros.spin_until(lambda: named.get_subscription_count() > 0, "the named driver matched")
+        rt.wait_for_the_sims_demand_reader(ros.spin, n, named)
         first.publish(demand(0, throttle=0.9))               # first, but not the named node
         # The sim names a publisher from the ROS graph, which learns node names a moment after
         # their writers (on a loaded machine, later still): until then the named node's demands

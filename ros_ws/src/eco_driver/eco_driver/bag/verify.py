@@ -381,7 +381,7 @@ def _resimulate(scenario_path, overrides, params_file, inputs, outputs, publish_
     from rclpy.serialization import serialize_message
 
     from eco_sim.config.scenario import load_scenario
-    from eco_sim.executor.cli import build_replay
+    from eco_sim.executor.cli import build_replay, replay_context
 
     scenario = load_scenario(scenario_path, overrides)
     captured: dict[str, list[bytes]] = defaultdict(list)
@@ -392,8 +392,7 @@ def _resimulate(scenario_path, overrides, params_file, inputs, outputs, publish_
     out = {"compared": 0, "topics": 0, "through": None, "missing": 0, "first_missing": None,
            "difference": None, "inconsistent": None, "step_ns": scenario.step_ns}
     topics_seen = set()
-    context = rclpy.Context()
-    rclpy.init(args=["verify", "--ros-args", "--params-file", str(params_file)], context=context)
+    context = replay_context(["verify", "--ros-args", "--params-file", str(params_file)])
     nodes = []
     try:
         publish_hook = hook if on_publish is None else \

@@ -69,6 +69,7 @@ import argparse
 import os
 import signal
 import sys
+import threading
 
 import rclpy
 from rclpy.exceptions import ParameterException
@@ -259,6 +260,35 @@ def ignored_params_file_values(params_path: str, overrides: list) -> list[str]:
         if not same:
             out.append(f"{p.name}: {mine!r} (scenario: {theirs!r})")
     return out
+
+
+_REPLAY_INIT_LOCK = threading.Lock()
+
+
+def replay_context(args: list[str]):
+    """An initialised rclpy Context for an in-process replay (``eco-bag verify``): its DDS
+    participant discovers no other process (``ROS_AUTOMATIC_DISCOVERY_RANGE=OFF`` while rcl reads
+    it, at init), so the replay's publications (/clock, the state topics) never reach a sim, a
+    recorder or a teleop on the caller's domain, and no publisher there reaches the replay's
+    demand subscription. ``args``: rcl arguments (``["verify", "--ros-args", ...]``). Shut it
+    down when done.
+
+    The variable is the only way rclpy (Jazzy) takes a discovery range: it is set for the moment of
+    the init, under a lock (replays in several threads, as eco-game's scoring, take turns)."""
+    import rclpy
+    key = "ROS_AUTOMATIC_DISCOVERY_RANGE"
+    with _REPLAY_INIT_LOCK:
+        before = os.environ.get(key)
+        os.environ[key] = "OFF"
+        try:
+            context = rclpy.Context()
+            rclpy.init(args=args, context=context)
+        finally:
+            if before is None:
+                del os.environ[key]
+            else:
+                os.environ[key] = before
+    return context
 
 
 def build_replay(scenario, params_file, *, context, digest, nodes: list) -> DeterministicExecutor:

@@ -259,11 +259,11 @@ class DeterministicExecutor:
         self.build()
         if external:
             from eco_sim.executor.take_with_gid import GidTaker
-            sub = driver.create_subscription(PedalDemand, topic_prefix + "/driver/pedal_demand",
-                                             self._on_pedal, publisher_qos(settings.qos_depth))
             # Demands are only ever taken by _poll_pedal, with their publisher's GID (the owner
             # rule): the subscription is kept out of the ROS executor's wait set.
-            driver._subscriptions.remove(sub)
+            sub = driver.create_polled_subscription(PedalDemand,
+                                                    topic_prefix + "/driver/pedal_demand",
+                                                    publisher_qos(settings.qos_depth))
             self._sub_handle = sub.handle
             self._sub = sub
             self._taker = GidTaker(sub, PedalDemand)
@@ -320,9 +320,6 @@ class DeterministicExecutor:
         self.generation = getattr(self, "generation", -1) + 1   # one per build: a reset ends a wait
 
     # -- inputs ----------------------------------------------------------------------------
-    def _on_pedal(self, msg) -> None:     # never called: demands are taken by _poll_pedal
-        self._offer(msg)
-
     def _offer(self, msg) -> bool:
         """Offer ``msg`` to the latch as the demand for step :meth:`demand_step` (its ``step``,
         or its stamp / h when only the stamp is set). A demand for a step after the current one
@@ -914,7 +911,7 @@ class DeterministicExecutor:
         """{topic: rclpy publisher} of every topic the sim publishes."""
         pubs = dict(self.standard.pubs)
         for c in self.components:
-            pubs.update({o.topic: p for o, p in zip(c.outputs, c._publishers)})
+            pubs.update({o.topic: p for o, p in zip(c.outputs, c.output_publishers)})
         return pubs
 
     def wait_for_acknowledgements(self, timeout_s: float) -> bool:

@@ -293,8 +293,8 @@ class Component(Node):
                                            parameter_descriptor(section, f, value))
         qos = publisher_qos(qos_depth)
         self.outputs = tuple(MessageFiller(t) for t in subsystem.topics)
-        self._publishers = [self.create_publisher(o.msg_type, topic_prefix + o.name, qos)
-                            for o in self.outputs]
+        self.output_publishers = [self.create_publisher(o.msg_type, topic_prefix + o.name, qos)
+                                  for o in self.outputs]
 
     # -- parameters ------------------------------------------------------------------------
     def _check_parameters(self, params: list[Parameter]) -> SetParametersResult:
@@ -343,7 +343,7 @@ class Component(Node):
         (:attr:`MessageFiller.encode`), or the filled message where there is no encoder.
         ``hook(topic, data)`` receives what was published (bytes or the message)."""
         sig, step, sec, nanosec = ctx.signals, ctx.step, stamp.sec, stamp.nanosec
-        for o, pub in zip(self.outputs, self._publishers):
+        for o, pub in zip(self.outputs, self.output_publishers):
             encode = o.encode
             data = encode(sig, step, sec, nanosec) if encode is not None else o.fill(ctx, stamp)
             pub.publish(data)

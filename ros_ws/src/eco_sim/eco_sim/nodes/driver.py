@@ -155,6 +155,23 @@ class DriverNode(Component):
         self.driver_block = driver_block
         self.subscription = None
 
+    def create_polled_subscription(self, msg_type, topic: str, qos):
+        """The demand subscription: its messages are only ever taken directly by the executor
+        (with their publisher's GID), so it is kept out of the ROS executor's wait set, and
+        destroyed with the node (:meth:`destroy_node`) as every other entity is: left alive, it
+        would keep this node and its DDS participant, with a reader of the topic, in the process
+        (an in-process replay by ``eco-bag verify`` that a teleop on the domain then matches)."""
+        sub = self.create_subscription(msg_type, topic, lambda msg: None, qos)
+        self._subscriptions.remove(sub)
+        self.subscription = sub
+        return sub
+
+    def destroy_node(self):
+        sub, self.subscription = self.subscription, None
+        if sub is not None:
+            sub.destroy()
+        super().destroy_node()
+
 
 def node_matches(fqn: str, wanted: str) -> bool:
     """``wanted`` (the ``driver_node`` parameter: a node name, or a fully qualified one starting
