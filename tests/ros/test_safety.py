@@ -240,6 +240,26 @@ def last_diagnostics(seen) -> dict:
     return {kv.key: kv.value for kv in seen.diag[-1].status[0].values}
 
 
+def test_a_paused_sims_repeated_diagnostics_say_who_drives(rt, ros, tmp_path):
+    """A paused sim repeats /diagnostics every second; the repeat carries the same entries on who
+    drives as the diagnostics of a running one (before: the counters only)."""
+    summary = tmp_path / "paused.json"
+    with a_paused_sim_driven(rt, ros, summary, "test_driver") as (n, pub, seen, end):
+        pub.publish(demand(0, throttle=0.2))
+        settle(ros)
+        assert ros.call(n, StepSim, "/eco_sim/step", steps=5).step == 5
+
+        def repeat():
+            for d in seen.diag:
+                kv = {v.key: v.value for v in d.status[0].values}
+                if kv["step"] == "5" and kv["mode"] == "paused" and "driver" in kv:
+                    return kv
+        ros.spin_until(repeat, "a paused repeat of /diagnostics at step 5 naming the driver")
+        assert repeat()["driver"] == "/test_driver" and repeat()["road_end"] == "not reached"
+        code, out = end()
+    assert code == 0, out
+
+
 def test_only_the_first_publisher_drives_others_are_counted_by_node(rt, ros, tmp_path):
     summary = tmp_path / "owner.json"
     with a_paused_sim_driven(rt, ros, summary, "test_driver_a") as (n, pub, seen, end):

@@ -534,12 +534,16 @@ class DeterministicExecutor:
         if rows is not None:
             rows[ctx.step] = list(ctx.signals)
 
-    def publish_diagnostics(self) -> None:
+    def publish_diagnostics(self, mode: str | None = None, hook="digest") -> None:
+        """/diagnostics now: the counters, who drives, the road's end (``mode``: the mode shown,
+        default :meth:`mode_name`; ``hook``: the publication hook, default the run's digest —
+        None for a paused sim's repeat, which the digest must not see)."""
         self._sync_counters()
-        road = self.road_info()
         self.standard.publish_diagnostics(self.ctx, stamp_of(self.ctx.time_ns), self.counters,
-                                          self.mode_name(), self.digest, verdict=self.verdict,
-                                          extra={**self.driver_info(), **road},
+                                          mode or self.mode_name(),
+                                          self.digest if hook == "digest" else hook,
+                                          verdict=self.verdict,
+                                          extra={**self.driver_info(), **self.road_info()},
                                           warnings=["past the road's end"]
                                           if self.road_end_passed_ns is not None else ())
 
@@ -903,9 +907,7 @@ class DeterministicExecutor:
             self._beat = now
             std = self.standard
             std.pubs["/clock"].publish(std.clock)
-            self._sync_counters()
-            std.publish_diagnostics(self.ctx, stamp_of(self.ctx.time_ns), self.counters,
-                                    "paused", None, verdict=self.verdict)
+            self.publish_diagnostics("paused", hook=None)
 
     def publishers(self) -> dict:
         """{topic: rclpy publisher} of every topic the sim publishes."""
