@@ -49,12 +49,14 @@ def test_bad_pedal_messages_are_counted_and_leave_the_trajectory_alone(rt, tmp_p
 
 @pytest.mark.parametrize("policy", ["brake", "hold"])
 def test_stopped_controller_times_out_and_the_policy_applies(rt, tmp_path, policy):
-    summary, _ = drive(rt, tmp_path, policy, "--stop-after-step", "1500",
-                       sim_args=("--lockstep-timeout", "0.1", "--miss-policy", policy,
+    # A timeout well above a loaded machine's answer time (0.1 s once counted a late answer
+    # before the stop as a miss); the stop late in the run keeps the waits short.
+    summary, _ = drive(rt, tmp_path, policy, "--stop-after-step", "1800",
+                       sim_args=("--lockstep-timeout", "0.5", "--miss-policy", policy,
                                  "--max-misses", "0"))
-    # Periods start at 1520, 1540, ..., 1980: 24 misses, and the run still ends at 2 s.
+    # Periods start at 1820, 1840, ..., 1980: 9 misses, and the run still ends at 2 s.
     assert summary["step"] == 2000
-    assert summary["counters"]["lockstep_misses"] == 24
+    assert summary["counters"]["lockstep_misses"] == 9
     s = summary["signals"]
     if policy == "brake":
         assert (float(s["driver.throttle_demand"]), float(s["driver.brake_pedal"])) == (0.0, 1.0)
