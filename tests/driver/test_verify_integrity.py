@@ -294,6 +294,29 @@ def test_a_bag_started_mid_drive_says_so_and_info_shows_its_span(drive):
     assert "after the run's start" in info and "the end of the run" in info, info
 
 
+def test_a_late_recorder_s_latched_messages_from_step_0_are_not_the_start(drive, tmp_path):
+    """A recorder that joins mid-run first receives what the sim latched: /clock's history and the
+    last applied demand, stamped with the step it was applied at (0 when the driver has not
+    changed its pedals since the start). The recording still starts at the step of the sim's
+    first state message there (before: "inputs inconsistent", re-simulated from step 0)."""
+    joined = 1200
+    kept = {"latched": False}
+
+    def late(topic, step, data):
+        if topic in ("/eco_record/config", "/eco_sim/config", "/clock"):
+            return [data]
+        if topic == "/driver/pedal_applied" and step == 0 and not kept["latched"]:
+            kept["latched"] = True
+            return [data]
+        return [data] if step >= joined else []
+
+    bag = _rewrite(drive["bags"]["full"], tmp_path / "late", late)
+    assert kept["latched"]
+    code, first, out = _verify(bag)
+    assert code == 1, out
+    assert first.startswith(f"starts mid-run: the recording begins at step {joined} "), out
+
+
 def test_a_recorder_takes_over_from_a_paused_sim_without_a_gap(drive):
     """The recorder stopped at the pause and the one that resumed the sim hold the whole run."""
     assert "resumed the sim at step" in drive["after_pause_stderr"]

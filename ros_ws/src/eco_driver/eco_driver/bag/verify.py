@@ -69,6 +69,8 @@ from eco_driver.bag.run_config import git_revision, materialize
 NOT_COMPARED = {"/driver/pedal_demand", "/joy", "/eco_record/config", "/eco_sim/config", "/diagnostics",
                 "/rosout", "/parameter_events", "/eco_sim/presence"}
 APPLIED = "/driver/pedal_applied"
+LATCHED = {"/clock", APPLIED}
+"""The sim's transient-local topics: a late subscriber gets messages published before it joined."""
 DASHBOARD = "/dashboard"
 STATUSES = ("identical", "damaged", "two_sources", "inputs_inconsistent", "starts_mid_run",
             "incomplete", "differs", "stopped_early")
@@ -190,7 +192,11 @@ def verify_bags(paths, config: str | None = None, on_publish=None) -> Verdict:
 
     messages = [m for bag in contents for m in bag.messages]
     decode = decoder(c)
-    sim_steps = sorted({m[2] for m in messages if m[0] not in NOT_COMPARED})
+    # Where the recording starts and ends: the steps of the sim's state publications. Not those of
+    # its latched topics: a recorder that joins mid-run receives /clock's history (as deep as the
+    # sim's qos_depth) and the demand applied last, stamped with the (earlier, often 0) step it
+    # was applied at.
+    sim_steps = sorted({m[2] for m in messages if m[0] not in NOT_COMPARED and m[0] not in LATCHED})
     first_step, last_step = (sim_steps[0], sim_steps[-1]) if sim_steps else (None, None)
     base.update(first_step=first_step, last_step=last_step)
     outputs: dict[int, dict[str, list[bytes]]] = defaultdict(lambda: defaultdict(list))
