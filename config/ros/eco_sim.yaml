@@ -21,6 +21,8 @@ eco_sim:
     spin_period_s: 0.01
     # sim seconds per wall second; 0 = as fast as possible [-], in [0, 1000]
     realtime_factor: 0.0
+    # real time: how far behind the wall clock the sim may fall and catch up (its steps run without a sleep) before a real-time overrun is counted and the pacing re-anchored; 0 = any lateness [s], in [0, 10]
+    realtime_lag_tolerance_s: 0.05
     # start paused [-]
     start_paused: false
     # wait for an external controller every control period [-]

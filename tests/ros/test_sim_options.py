@@ -36,3 +36,16 @@ def test_default_lockstep_period_is_the_cycle_followers_control_period():
 ])
 def test_namespace_is_taken_from_the_ros_arguments(args, ns, rest):
     assert cli.split_namespace(args) == (ns, rest)
+
+
+def test_real_time_pacing_catches_up_within_the_lag_tolerance_and_counts_an_overrun_beyond():
+    from eco_sim.executor.executor import pace_action
+    tol = int(PARAMETERS["realtime_lag_tolerance_s"][0] * 1e9)
+    assert tol == 50_000_000                       # the page's frame at 20 Hz
+    deadline = 10_000_000_000
+    assert pace_action(deadline - 1, deadline, tol) == "sleep"
+    assert pace_action(deadline, deadline, tol) == "sleep"
+    assert pace_action(deadline + 1, deadline, tol) == "catch up"
+    assert pace_action(deadline + tol, deadline, tol) == "catch up"
+    assert pace_action(deadline + tol + 1, deadline, tol) == "overrun"
+    assert pace_action(deadline + 1, deadline, 0) == "overrun"     # 0: any lateness (the old rule)

@@ -32,9 +32,9 @@ A run, as pseudocode (``k`` = ``ctx.step``)::
         k += 1:  publish every topic if k % publish_every == 0; /diagnostics every diag_every
         real-time: at every pace_every-th step sleep until the wall deadline of t_k / factor,
             on a wait set of the services alone (idle.ServiceWait), spinning the ROS executor
-            when a request arrives; a deadline already past counts an overrun (and
-            re-anchors), and requests are still looked for every spin_period_s, so services
-            answer at any rate
+            when a request arrives; a deadline past by less than realtime_lag_tolerance_s is
+            caught up (no sleep), by more it counts an overrun (and re-anchors), and requests
+            are still looked for every spin_period_s, so services answer at any rate
         as fast as possible: look for a service request when spin_period_s of wall time has
             passed, spin the ROS executor if one waits (callbacks never change a number within
             a step; only when they act is wall-timed); the executor is also spun once every
@@ -178,6 +178,16 @@ def _node_label(info) -> str:
     if info.node_name.startswith("_NODE_"):
         return "(a node not named by discovery yet)"
     return f"{info.node_namespace.rstrip('/')}/{info.node_name}"
+
+
+def pace_action(now_ns: int, deadline_ns: int, tolerance_ns: int) -> str:
+    """Real time, at a publication step whose wall deadline is ``deadline_ns``: ``"sleep"`` until
+    it; ``"catch up"`` when it is past by at most ``tolerance_ns`` (the machine was busy a moment:
+    the next steps run without a sleep and are on time again); ``"overrun"`` when it is past by
+    more (counted; the pacing re-anchors at now, so the run falls behind the wall clock)."""
+    if now_ns <= deadline_ns:
+        return "sleep"
+    return "catch up" if now_ns - deadline_ns <= tolerance_ns else "overrun"
 
 
 class DeterministicExecutor:
@@ -775,9 +785,11 @@ class DeterministicExecutor:
             return
         wall0, sim0, factor = self._anchor
         deadline = wall0 + int((ctx.time_ns - sim0) / factor)
-        if now > deadline:
-            self.counters["realtime_overruns"] += 1
-            self._anchor = (now, ctx.time_ns, factor)
+        action = pace_action(now, deadline, self.settings.realtime_lag_tolerance_ns)
+        if action != "sleep":
+            if action == "overrun":     # the pacing starts again from now
+                self.counters["realtime_overruns"] += 1
+                self._anchor = (now, ctx.time_ns, factor)
             self._spin_if_due()     # an unreachable rate must not starve the services
             return
         while now < deadline and not self.stop_requested:

@@ -13,6 +13,10 @@ diagnostics_period_s                  double  1.0      /diagnostics period in si
 spin_period_s                         double  0.01     wall time between ROS callback spins when running as
                                                        fast as possible (services answer within it) [s]
 realtime_factor                       double  0.0      sim seconds per wall second; 0 = as fast as possible [-]
+realtime_lag_tolerance_s              double  0.05     real time: how far behind the wall clock the sim may
+                                                       fall and catch up (its steps run without a sleep)
+                                                       before a real-time overrun is counted and the
+                                                       pacing re-anchored; 0 = any lateness [s]
 start_paused                          bool    false    start paused (drive with /eco_sim/step, run_until) [-]
 lockstep                              bool    false    wait for an external controller every control period [-]
 lockstep_period_s                     double  0.1      control period of the lockstep mode in sim time, a
@@ -62,6 +66,10 @@ PARAMETERS = {
                                  "as fast as possible", 0.0, 3600.0),
     "realtime_factor": (0.0, "-", "sim seconds per wall second; 0 = as fast as possible",
                         0.0, 1000.0),
+    "realtime_lag_tolerance_s": (0.05, "s", "real time: how far behind the wall clock the sim may "
+                                            "fall and catch up (its steps run without a sleep) "
+                                            "before a real-time overrun is counted and the pacing "
+                                            "re-anchored; 0 = any lateness", 0.0, 10.0),
     "start_paused": (False, "-", "start paused", None, None),
     "lockstep": (False, "-", "wait for an external controller every control period", None, None),
     "lockstep_period_s": (0.1, "s", "control period of the lockstep mode in sim time (a whole "
@@ -141,6 +149,7 @@ class SimSettings:
     input_timeout_ns: int = 1_000_000_000
     input_timeout_brake: float = 1.0
     driver_node: str = ""
+    realtime_lag_tolerance_ns: int = 50_000_000
 
     @classmethod
     def from_node(cls, node, step_ns: int | None = None, substeps: int | None = None,
@@ -170,4 +179,5 @@ class SimSettings:
                    qos_depth=int(p["qos_depth"]),
                    input_timeout_ns=seconds_to_ns(p["input_timeout_s"]),
                    input_timeout_brake=float(p["input_timeout_brake"]),
-                   driver_node=str(p["driver_node"]))
+                   driver_node=str(p["driver_node"]),
+                   realtime_lag_tolerance_ns=seconds_to_ns(p["realtime_lag_tolerance_s"]))
