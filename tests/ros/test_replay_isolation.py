@@ -3,12 +3,12 @@ leaves nothing on the ROS graph once its nodes are destroyed, and, in the contex
 (``replay_context``), is never on the caller's domain at all: its /clock and state publications
 reach no sim, recorder or teleop, and no teleop's demand reaches it.
 
-Observed from a second rclpy context of this process, on the test domain (real DDS).
+Observed from a second rclpy context of this process (the ``client`` node), on the test domain
+(real DDS).
 """
 
 import time
 
-import pytest
 import rclpy
 
 from eco_sim.config.scenario import load_scenario
@@ -17,18 +17,6 @@ from eco_sim.executor.cli import build_replay, replay_context
 from .conftest import CONFIG, SHORT
 
 WAIT_S = 15.0
-
-
-@pytest.fixture
-def observer():
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx)
-    node = rclpy.create_node("test_replay_observer", context=ctx)
-    try:
-        yield node
-    finally:
-        node.destroy_node()
-        rclpy.shutdown(context=ctx)
 
 
 def demand_readers(node) -> list[str]:
@@ -60,7 +48,7 @@ def close(context, nodes):
     rclpy.shutdown(context=context)
 
 
-def test_a_destroyed_replay_leaves_no_demand_reader_behind(observer):
+def test_a_destroyed_replay_leaves_no_demand_reader_behind(client):
     """The replay's demand subscription (taken directly, kept out of the ROS executor) is
     destroyed with its node, and every node with its entities: before, they outlived
     ``destroy_node``, and with them the context's DDS participant, whose demand reader a teleop
@@ -72,17 +60,17 @@ def test_a_destroyed_replay_leaves_no_demand_reader_behind(observer):
     try:
         ex.advance(10)
         ex.publish_state()
-        assert until(lambda: "/driver" in demand_readers(observer)), demand_readers(observer)
+        assert until(lambda: "/driver" in demand_readers(client)), demand_readers(client)
     finally:
         close(context, nodes)
     assert ex.driver.subscription is None and sub.handle.pointer == 0      # destroyed
     # every node has gone: a component's publishers list once hid rclpy's own (the node's
     # /parameter_events writer), which then kept the node alive
-    assert until(lambda: demand_readers(observer) == [] and
-                 observer.get_node_names() == ["test_replay_observer"]), observer.get_node_names()
+    assert until(lambda: demand_readers(client) == [] and
+                 client.get_node_names() == ["test_services_client"]), client.get_node_names()
 
 
-def test_verify_s_replay_is_not_on_the_domain(observer):
+def test_verify_s_replay_is_not_on_the_domain(client):
     context = replay_context(["test-replay", "--ros-args", "--params-file", str(CONFIG)])
     ex, nodes = replay(context)
     try:
@@ -90,10 +78,10 @@ def test_verify_s_replay_is_not_on_the_domain(observer):
         for _ in range(10):                 # 1 s of the replay publishing /clock and the state
             ex.advance(10)
             ex.publish_state()
-            seen += demand_readers(observer) + clock_writers(observer)
+            seen += demand_readers(client) + clock_writers(client)
             time.sleep(0.1)
         assert ex.ctx.step == 100
     finally:
         close(context, nodes)
     assert seen == []
-    assert observer.get_node_names() == ["test_replay_observer"]
+    assert client.get_node_names() == ["test_services_client"]
