@@ -96,6 +96,30 @@ def test_joy_teleop_mapping_deadman_and_watchdog(ros):
     node.destroy_subscription(sub)
 
 
+def test_a_teleop_in_a_namespace_drives_the_sim_of_that_namespace(ros):
+    """Its topics are relative, as ROS nodes' are: ``-r __ns:=/car1`` moves them to /car1 (the
+    topics of a sim started under /car1), not only its node."""
+    from eco_msgs.msg import PedalDemand
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import Joy
+    node, ex = ros
+    got = []
+    node.create_subscription(PedalDemand, "/car1/driver/pedal_demand", got.append, 100)
+    joy = node.create_publisher(Joy, "/car1/joy", 10)
+    clock = node.create_publisher(Clock, "/car1/clock", 10)
+    proc = rosproc.start("eco-joy", "--ros-args", "-r", "__ns:=/car1",
+                         "-p", "profile:=config/drivers/gamepad.yaml")
+    try:
+        rosproc.wait_for(lambda: joy.get_subscription_count() > 0 and clock.get_subscription_count() > 0
+                         and got, 30, "the joy teleop under /car1", spin=lambda: ex.spin_once(timeout_sec=0.05))
+        assert (got[-1].throttle, got[-1].brake) == (0.0, 1.0)       # no Joy yet: the safe stop
+        names = {t for t, _ in node.get_topic_names_and_types()}
+        assert "/car1/driver/pedal_demand" in names
+    finally:
+        code, _, err = rosproc.stop(proc, signal.SIGTERM)
+    assert code == 0, err
+
+
 def test_keyboard_teleop_through_a_pty(ros):
     node, ex = ros
     got, sub = _listener(node)

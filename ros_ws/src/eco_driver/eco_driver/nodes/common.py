@@ -28,6 +28,14 @@ VEHICLE_STATE_TOPIC = "/vehicle/state"
 DRIVETRAIN_STATE_TOPIC = "/drivetrain/state"
 NS_PER_S = 1_000_000_000
 
+
+def in_namespace(topic: str) -> str:
+    """The name a driver node gives ``topic`` (one of the absolute names above) when it creates a
+    publisher or subscription: relative, so it resolves in the node's namespace as ROS nodes'
+    names do. Without a namespace it is the same topic; with ``--ros-args -r __ns:=/car1`` the
+    node drives the sim started under /car1 (``/car1/driver/pedal_demand``, ``/car1/clock``)."""
+    return topic.lstrip("/")
+
 #: Commands: reliable, and a history deep enough that DDS can still repeat a command to a
 #: subscriber that fell behind (a recorder on a loaded machine: Fast DDS repairs on its heartbeat,
 #: every 100 ms with env.sh's profile, else 3 s, and a lockstep drive sends about 100 commands a wall-clock second).
@@ -68,7 +76,7 @@ class SimClock:
         self.time_ns: int | None = None
         self.step = 0
         self._listeners: list[Callable[[int], None]] = []
-        node.create_subscription(Clock, CLOCK_TOPIC, self._on_clock, STATE_QOS)
+        node.create_subscription(Clock, in_namespace(CLOCK_TOPIC), self._on_clock, STATE_QOS)
 
     def on_time(self, listener: Callable[[int], None]) -> None:
         self._listeners.append(listener)

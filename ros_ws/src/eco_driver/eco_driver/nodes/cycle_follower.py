@@ -49,7 +49,7 @@ from eco_driver.command import PedalCommand
 from eco_driver.cycle_follower import CycleFollower, DriveCycle, VehicleForFollower, load_gains
 from eco_driver.nodes.common import (COMMAND_QOS, DRIVETRAIN_STATE_TOPIC, NS_PER_S, PEDAL_DEMAND_TOPIC,
                                      STATE_QOS, VEHICLE_STATE_TOPIC, StepJoin, fail, flush_publisher,
-                                     init_ros, pedal_demand, spin, stamp_ns)
+                                     in_namespace, init_ros, pedal_demand, spin, stamp_ns)
 from eco_driver.nodes.params import config_path, declare
 from eco_sim.errors import EcoSimError
 
@@ -131,7 +131,7 @@ def _run(node) -> int:
         return fail(f"eco-cycle-follower: {e}")
     follower = CycleFollower(cycle, VehicleForFollower.from_params(vehicle), engine_map, gains,
                              initial_gear=vehicle.gearbox.initial_gear)
-    pub = node.create_publisher(PedalDemand, PEDAL_DEMAND_TOPIC, COMMAND_QOS)
+    pub = node.create_publisher(PedalDemand, in_namespace(PEDAL_DEMAND_TOPIC), COMMAND_QOS)
     period_ns = int(round(gains.control_period_s * NS_PER_S))
     drive_s = min(duration_s, cycle.duration_s) if duration_s > 0.0 else cycle.duration_s
     end_ns = int(round(drive_s * NS_PER_S))
@@ -167,10 +167,10 @@ def _run(node) -> int:
     topics = (VEHICLE_STATE_TOPIC, DRIVETRAIN_STATE_TOPIC, DASHBOARD_TOPIC)
     join = StepJoin(topics, ready)
     for topic, msg_type in zip(topics, (VehicleState, DrivetrainState, Dashboard)):
-        node.create_subscription(msg_type, topic, lambda m, t=topic: (heard(), join.add(t, m)),
+        node.create_subscription(msg_type, in_namespace(topic), lambda m, t=topic: (heard(), join.add(t, m)),
                                  STATE_QOS)
     from rosgraph_msgs.msg import Clock
-    node.create_subscription(Clock, "/clock", heard, STATE_QOS)
+    node.create_subscription(Clock, in_namespace("/clock"), heard, STATE_QOS)
     node.get_logger().info(f"cycle follower: {cycle.name}, {drive_s:.0f} s of {cycle.duration_s:.0f} s, "
                            f"{cycle.distance_m() / 1000:.2f} km in all")
 

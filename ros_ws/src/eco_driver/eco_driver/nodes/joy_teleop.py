@@ -17,7 +17,7 @@ import sys
 from eco_driver.command import Watchdog
 from eco_driver.joy_mapping import JoyMapper, JoyMappingError, load_profile
 from eco_driver.nodes.common import (COMMAND_QOS, NS_PER_S, PEDAL_DEMAND_TOPIC, SimClock, flush_publisher,
-                                     init_ros, pedal_demand, spin)
+                                     in_namespace, init_ros, pedal_demand, spin)
 from eco_driver.nodes.params import config_path, declare
 
 
@@ -38,8 +38,8 @@ def make_node():
             self.clock = SimClock(self)
             self.clock.on_time(self.watchdog.start)
             self.command = None  # no Joy message yet: safe stop
-            self.pub = self.create_publisher(PedalDemand, PEDAL_DEMAND_TOPIC, COMMAND_QOS)
-            self.create_subscription(Joy, "/joy", self.on_joy, COMMAND_QOS)
+            self.pub = self.create_publisher(PedalDemand, in_namespace(PEDAL_DEMAND_TOPIC), COMMAND_QOS)
+            self.create_subscription(Joy, "joy", self.on_joy, COMMAND_QOS)
             self.create_timer(1.0 / rate, self.publish)
             self._error_logged = False
             self.get_logger().info(f"joy teleop: profile '{self.profile.name}' from {profile_file}")

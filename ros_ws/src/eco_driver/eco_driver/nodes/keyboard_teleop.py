@@ -24,7 +24,7 @@ import tty
 from eco_driver.command import Watchdog
 from eco_driver.keyboard import KeyboardDriver, help_text, load_keyboard_profile, split_keys
 from eco_driver.nodes.common import (COMMAND_QOS, NS_PER_S, PEDAL_DEMAND_TOPIC, SimClock, flush_publisher,
-                                     init_ros, pedal_demand)
+                                     in_namespace, init_ros, pedal_demand)
 from eco_driver.nodes.params import config_path, declare
 
 
@@ -67,11 +67,11 @@ def main(args=None) -> int:
     clock = SimClock(node)
     watchdog = Watchdog(int(profile.watchdog_timeout_s * NS_PER_S), profile.watchdog_brake)
     clock.on_time(watchdog.start)
-    pub = node.create_publisher(PedalDemand, PEDAL_DEMAND_TOPIC, COMMAND_QOS)
+    pub = node.create_publisher(PedalDemand, in_namespace(PEDAL_DEMAND_TOPIC), COMMAND_QOS)
     dash = []
     def on_dashboard(msg):      # keep the newest
         dash[:] = [msg]
-    node.create_subscription(Dashboard, "/dashboard", on_dashboard, 10)
+    node.create_subscription(Dashboard, "dashboard", on_dashboard, 10)
     executor = SingleThreadedExecutor()
     executor.add_node(node)
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 import sys
 
 from eco_driver.nodes.common import (COMMAND_QOS, DRIVETRAIN_STATE_TOPIC, PEDAL_DEMAND_TOPIC, STATE_QOS,
-                                     flush_publisher, init_ros, pedal_demand, spin, stamp_ns)
+                                     flush_publisher, in_namespace, init_ros, pedal_demand, spin, stamp_ns)
 from eco_driver.nodes.params import config_path, declare
 from eco_driver.scripted import ScriptedDriver, load_schedule
 
@@ -30,7 +30,7 @@ def main(args=None) -> int:
                    "driver schedule YAML (eco_driver.scripted.DriverSchedule)")
     exit_at_end = declare(node, "exit_at_end", True, "exit after the schedule's duration")
     driver = ScriptedDriver(load_schedule(config_path(path)))
-    pub = node.create_publisher(PedalDemand, PEDAL_DEMAND_TOPIC, COMMAND_QOS)
+    pub = node.create_publisher(PedalDemand, in_namespace(PEDAL_DEMAND_TOPIC), COMMAND_QOS)
     state = {"done": False, "step": 0, "t": 0}
 
     def on_state(msg):
@@ -41,7 +41,7 @@ def main(args=None) -> int:
         if exit_at_end and driver.finished(t):
             state["done"] = True
 
-    node.create_subscription(DrivetrainState, DRIVETRAIN_STATE_TOPIC, on_state, STATE_QOS)
+    node.create_subscription(DrivetrainState, in_namespace(DRIVETRAIN_STATE_TOPIC), on_state, STATE_QOS)
     node.get_logger().info(f"scripted driver: '{driver.schedule.name}' from {path}")
 
     def on_exit():
