@@ -71,29 +71,39 @@ def _clock_ns(msgs) -> int:
     return max((m.clock.sec * 10**9 + m.clock.nanosec for m in msgs), default=-1)
 
 
-# Known race on a loaded machine: the 2 s run can end before the reset request is discovered and
-# served (then "/eco_sim/reset not available"), so the test is run again once when that happens.
-@pytest.mark.flaky(reruns=1)
 def test_reset_in_lockstep_leaves_nothing_of_the_old_run(rt, client, tmp_path):
     """A reset while the controller is answering: the new run is the run without the reset
-    (no stale rejections of its step-0 commands, no misses, the same final state)."""
+    (no stale rejections of its step-0 commands, no misses, the same final state).
+
+    The reset's client is matched with the service before the run starts (the sim waits for its
+    controller first): created when the run is under way, its discovery could take longer, on a
+    loaded machine, than the rest of the 2 s run."""
     from eco_msgs.srv import ResetSim
     from rosgraph_msgs.msg import Clock
     plain, _ = drive(rt, tmp_path, "plain")
     clocks = []
     client.create_subscription(Clock, "/clock", clocks.append, 100)
-    ctl = rt.start_helper("lockstep_controller", "--period", "20")
     summary = tmp_path / "reset.json"
     sim = rt.start_sim("--scenario", rt.SHORT, *LOCKSTEP, summary=summary)
+    reset = client.create_client(ResetSim, "/eco_sim/reset")
+    ctl = None
     try:
-        rt.wait_until(client, lambda: _clock_ns(clocks) >= 1_200_000_000, 60, "t = 1.2 s")
-        r = rt.call(client, ResetSim, "/eco_sim/reset")
+        assert reset.wait_for_service(timeout_sec=60), "/eco_sim/reset not available"
+        for _ in range(20):                 # its response reader matched too, a moment later
+            client.spin(0.05)
+        ctl = rt.start_helper("lockstep_controller", "--period", "20")
+        rt.wait_until(client, lambda: _clock_ns(clocks) >= 500_000_000, 60, "t = 0.5 s")
+        fut = reset.call_async(ResetSim.Request())
+        rt.wait_until(client, fut.done, 30, "the reset's answer")
+        r = fut.result()
         assert r.success and r.step == 0
         code, out = rt.finish(sim, 60)
         _, ctl_out = rt.finish(ctl, 30)
     finally:
+        client.destroy_client(reset)
         rt.stop(sim)
-        rt.stop(ctl)
+        if ctl is not None:
+            rt.stop(ctl)
     assert code == 0, out
     assert "resets 1" in ctl_out
     import json
