@@ -93,6 +93,11 @@ def generate_source(diagram) -> str:
         table = {"t": t, "u": u, "x": x, "m": m}
         return ", ".join(["P", f"o{k}"] + [table[a] for a in spec.output_args])
 
+    def assign(w, fn, spec, u, x, m, extra=""):
+        """The line setting block ``w``'s output signals (and ``extra`` names) from ``fn``."""
+        return (f"{_tuple(f's{i}' for i in w.outputs)[1:-1]}{extra} = "
+                f"{fn}({args_of(spec, w.index, 't_s', u, x, m)})")
+
     # per dynamic block with witnesses: RK4 and the event location, as the reference's
     # rk4_step and Simulator._integrate_with_events
     for w, spec in blocks:
@@ -165,8 +170,7 @@ def generate_source(diagram) -> str:
                 continue
             spec = spec_of(b)
             if not b.direct_feedthrough and w.outputs:
-                outputs.append(f"{_tuple(f's{i}' for i in w.outputs)[1:-1]} = "
-                               f"{spec.output}({args_of(spec, k, 't_s', 'None', f'x{k}', f'm{k}')})")
+                outputs.append(assign(w, spec.output, spec, "None", f"x{k}", f"m{k}"))
         for w in diagram.source_wirings:
             b, k = w.block, w.index
             if k not in live:
@@ -176,8 +180,7 @@ def generate_source(diagram) -> str:
                 for j, i in enumerate(w.outputs):
                     outputs.append(f"s{i} = Q[{q_at[k] + j}]")
             elif w.outputs:
-                outputs.append(f"{_tuple(f's{i}' for i in w.outputs)[1:-1]} = "
-                               f"{spec.output}({args_of(spec, k, 't_s', '()', '()', '()')})")
+                outputs.append(assign(w, spec.output, spec, "()", "()", "()"))
         for w in diagram.sorted_wirings:
             b, k = w.block, w.index
             if k not in live:
@@ -188,12 +191,10 @@ def generate_source(diagram) -> str:
             x = f"x{k}" if isinstance(b, DynamicBlock) else "()"
             m = f"m{k}" if isinstance(b, DynamicBlock) else "()"
             if spec.output_with_mode:
-                outputs.append(f"{_tuple(f's{i}' for i in w.outputs)[1:-1]} om{k} = "
-                               f"{spec.output_with_mode}({args_of(spec, k, 't_s', u_of(w), x, m)})")
+                outputs.append(assign(w, spec.output_with_mode, spec, u_of(w), x, m, f" om{k}"))
                 outputs.append(f"ov{k} = True")
                 continue
-            outputs.append(f"{_tuple(f's{i}' for i in w.outputs)[1:-1]} = "
-                           f"{spec.output}({args_of(spec, k, 't_s', u_of(w), x, m)})")
+            outputs.append(assign(w, spec.output, spec, u_of(w), x, m))
         return outputs
 
     # the kernel
