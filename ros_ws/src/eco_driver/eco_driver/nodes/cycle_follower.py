@@ -47,9 +47,10 @@ from rclpy.exceptions import ParameterException
 
 from eco_driver.command import PedalCommand
 from eco_driver.cycle_follower import CycleFollower, DriveCycle, VehicleForFollower, load_gains
-from eco_driver.nodes.common import (COMMAND_QOS, DRIVETRAIN_STATE_TOPIC, NS_PER_S, PEDAL_DEMAND_TOPIC,
-                                     STATE_QOS, VEHICLE_STATE_TOPIC, StepJoin, fail, flush_publisher,
-                                     in_namespace, init_ros, pedal_demand, spin, stamp_ns)
+from eco_driver.nodes.common import (CLOCK_TOPIC, COMMAND_QOS, DRIVETRAIN_STATE_TOPIC, NS_PER_S,
+                                     PEDAL_DEMAND_TOPIC, STATE_QOS, VEHICLE_STATE_TOPIC, StepJoin, fail,
+                                     flush_publisher, in_namespace, init_ros, pedal_demand, spin,
+                                     stamp_ns)
 from eco_driver.nodes.params import config_path, declare
 from eco_sim.errors import EcoSimError
 
@@ -170,7 +171,7 @@ def _run(node) -> int:
         node.create_subscription(msg_type, in_namespace(topic), lambda m, t=topic: (heard(), join.add(t, m)),
                                  STATE_QOS)
     from rosgraph_msgs.msg import Clock
-    node.create_subscription(Clock, in_namespace("/clock"), heard, STATE_QOS)
+    node.create_subscription(Clock, in_namespace(CLOCK_TOPIC), heard, STATE_QOS)
     node.get_logger().info(f"cycle follower: {cycle.name}, {drive_s:.0f} s of {cycle.duration_s:.0f} s, "
                            f"{cycle.distance_m() / 1000:.2f} km in all")
 

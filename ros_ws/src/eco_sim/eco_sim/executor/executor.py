@@ -544,14 +544,14 @@ class DeterministicExecutor:
         if rows is not None:
             rows[ctx.step] = list(ctx.signals)
 
-    def publish_diagnostics(self, mode: str | None = None, hook="digest") -> None:
-        """/diagnostics now: the counters, who drives, the road's end (``mode``: the mode shown,
-        default :meth:`mode_name`; ``hook``: the publication hook, default the run's digest —
-        None for a paused sim's repeat, which the digest must not see)."""
+    def publish_diagnostics(self, paused_repeat: bool = False) -> None:
+        """/diagnostics now: the counters, who drives, the road's end. ``paused_repeat``: a paused
+        sim's repeat (mode ``paused``; not digested: how many there are depends on the wall
+        clock)."""
         self._sync_counters()
         self.standard.publish_diagnostics(self.ctx, stamp_of(self.ctx.time_ns), self.counters,
-                                          mode or self.mode_name(),
-                                          self.digest if hook == "digest" else hook,
+                                          "paused" if paused_repeat else self.mode_name(),
+                                          None if paused_repeat else self.digest,
                                           verdict=self.verdict,
                                           extra={**self.driver_info(), **self.road_info()},
                                           warnings=["past the road's end"]
@@ -919,7 +919,7 @@ class DeterministicExecutor:
             self._beat = now
             std = self.standard
             std.pubs["/clock"].publish(std.clock)
-            self.publish_diagnostics("paused", hook=None)
+            self.publish_diagnostics(paused_repeat=True)
 
     def publishers(self) -> dict:
         """{topic: rclpy publisher} of every topic the sim publishes."""
