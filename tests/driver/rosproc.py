@@ -28,6 +28,7 @@ def env() -> dict:
     e["PYTHONPATH"] = os.pathsep.join(src + [e.get("PYTHONPATH", "")])
     e["ECO_SIM_ROOT"] = str(ROOT)
     e["PYTHONUNBUFFERED"] = "1"
+    e["PYTHONFAULTHANDLER"] = "1"      # SIGABRT prints every thread's stack (see stop)
     return e
 
 
@@ -47,9 +48,13 @@ def stop(proc: subprocess.Popen, sig=signal.SIGINT, timeout=20) -> tuple[int, st
     try:
         out, err = proc.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
-        proc.kill()
-        out, err = proc.communicate()
-        raise AssertionError(f"process did not stop within {timeout} s after {sig!r}: {err[-2000:]}")
+        proc.send_signal(signal.SIGABRT)          # faulthandler: where it hangs, on stderr
+        try:
+            out, err = proc.communicate(timeout=5)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            out, err = proc.communicate()
+        raise AssertionError(f"process did not stop within {timeout} s after {sig!r}: {err[-6000:]}")
     return proc.returncode, out, err
 
 

@@ -7,6 +7,7 @@ the source tree on PYTHONPATH; every wait has a timeout, and every process start
 
 import json
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -26,6 +27,7 @@ def env() -> dict:
              str(REPO)]
     e["PYTHONPATH"] = os.pathsep.join(paths + [e.get("PYTHONPATH", "")])
     e["PYTHONUNBUFFERED"] = "1"
+    e["PYTHONFAULTHANDLER"] = "1"      # SIGABRT prints every thread's stack (see finish)
     return e
 
 
@@ -54,8 +56,12 @@ def finish(proc, timeout: float):
     try:
         out, _ = proc.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
-        proc.kill()
-        out, _ = proc.communicate()
+        proc.send_signal(signal.SIGABRT)          # faulthandler: where it hangs
+        try:
+            out, _ = proc.communicate(timeout=5)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            out, _ = proc.communicate()
         pytest.fail(f"process {proc.args} did not finish within {timeout} s:\n{out}")
     return proc.returncode, out
 

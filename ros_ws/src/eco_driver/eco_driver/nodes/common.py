@@ -9,7 +9,6 @@ sim waits for ``step`` equal to the control period's first step). Sim time comes
 
 from __future__ import annotations
 
-import signal
 import sys
 from typing import Callable, Iterable
 
@@ -19,6 +18,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy, HistoryPolicy
 
 from eco_driver.command import PedalCommand
+from eco_sim.executor import stop_signal
 from eco_sim.nodes.component import wait_for_acknowledgements
 
 PEDAL_DEMAND_TOPIC = "/driver/pedal_demand"
@@ -130,17 +130,13 @@ class StepJoin:
 
 
 def init_ros(args=None) -> None:
-    """rclpy.init with our own SIGINT/SIGTERM handling: both raise KeyboardInterrupt in the main
-    thread, so every node tears down in ``finally`` the same way whichever signal came."""
+    """rclpy.init with our own SIGINT/SIGTERM handling: either signal sets the stop flag
+    (``eco_sim.executor.stop_signal``) that every loop of the drivers reads, so each node tears
+    down in ``finally`` the same way whichever signal came."""
     from rclpy.signals import SignalHandlerOptions
 
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-
-    def _interrupt(signum, frame):
-        raise KeyboardInterrupt(signal.Signals(signum).name)
-
-    signal.signal(signal.SIGINT, _interrupt)
-    signal.signal(signal.SIGTERM, _interrupt)
+    stop_signal.install()
 
 
 def spin(node: Node, until: Callable[[], bool] | None = None, on_exit: Callable[[], None] | None = None) -> int:
@@ -148,13 +144,12 @@ def spin(node: Node, until: Callable[[], bool] | None = None, on_exit: Callable[
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     try:
-        while rclpy.ok() and not (until and until()):
+        while rclpy.ok() and not stop_signal.requested() and not (until and until()):
             executor.spin_once(timeout_sec=0.05)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt:       # a second signal
         pass
     finally:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        stop_signal.ignore()
         try:
             if on_exit is not None:
                 on_exit()

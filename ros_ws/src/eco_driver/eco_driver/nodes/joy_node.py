@@ -22,6 +22,7 @@ import time
 from eco_driver.joy_device import JoyParams, NoJoystick, SdlJoystick
 from eco_driver.nodes.common import init_ros
 from eco_driver.nodes.params import declare
+from eco_sim.executor import stop_signal
 
 
 def read_params(node) -> JoyParams:
@@ -100,17 +101,18 @@ def main(args=None) -> int:
         executor.add_node(joy.node)
         status = 0
         try:
-            while rclpy.ok():
+            while rclpy.ok() and not stop_signal.requested():
                 if not joy.run_once():
                     joy.node.get_logger().error(f"joystick {joy.device.name!r} was disconnected")
                     status = 1
                     break
                 executor.spin_once(timeout_sec=0.0)
         finally:
+            stop_signal.ignore()
             executor.remove_node(joy.node)
             joy.close()
         return status
-    except KeyboardInterrupt:
+    except KeyboardInterrupt:       # a second signal
         return 0
     finally:
         if rclpy.ok():

@@ -26,6 +26,7 @@ from eco_driver.keyboard import KeyboardDriver, help_text, load_keyboard_profile
 from eco_driver.nodes.common import (COMMAND_QOS, NS_PER_S, PEDAL_DEMAND_TOPIC, SimClock, flush_publisher,
                                      in_namespace, init_ros, pedal_demand)
 from eco_driver.nodes.params import config_path, declare
+from eco_sim.executor import stop_signal
 
 
 ENGINE_WORDS = {0: "STALLED (k: key)", 1: "", 2: "stop-start: off", 3: "cranking"}
@@ -85,7 +86,7 @@ def main(args=None) -> int:
         out.write(help_text(profile).replace("\n", "\r\n") + "\r\n")
         out.flush()
         next_pub = time.monotonic_ns()
-        while rclpy.ok() and not driver.quit:
+        while rclpy.ok() and not driver.quit and not stop_signal.requested():
             executor.spin_once(timeout_sec=0)
             ready, _, _ = select.select([fd], [], [], 0.01)
             now = time.monotonic_ns()
@@ -108,13 +109,10 @@ def main(args=None) -> int:
                 out.write(_status(cmd, driver.single_pedal, tripped, dash[0] if dash else None))
                 out.flush()
                 next_pub = now + period_ns
-    except KeyboardInterrupt:
+    except KeyboardInterrupt:       # a second signal
         pass
     finally:
-        import signal
-
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        stop_signal.ignore()
         try:
             stop = driver.command(time.monotonic_ns()).safe_stop()
             pub.publish(pedal_demand(stop, clock.step, clock.now_ns()))

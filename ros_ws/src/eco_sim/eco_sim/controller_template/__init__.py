@@ -153,7 +153,7 @@ def eco_sim_root() -> Path:
 
 def test_drives_30_s_in_lockstep_at_the_set_speed(tmp_path):
     root = eco_sim_root()
-    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    env = dict(os.environ, PYTHONUNBUFFERED="1", PYTHONFAULTHANDLER="1")
     env["PYTHONPATH"] = os.pathsep.join([str(PACKAGE_DIR), env.get("PYTHONPATH", "")])
     controller = subprocess.Popen(
         [sys.executable, "-m", "{name}.controller", "--ros-args",
@@ -172,8 +172,13 @@ def test_drives_30_s_in_lockstep_at_the_set_speed(tmp_path):
         try:
             out, _ = controller.communicate(timeout=20)
         except subprocess.TimeoutExpired:
-            controller.kill()
-            out, _ = controller.communicate()
+            controller.send_signal(signal.SIGABRT)   # faulthandler prints where it hangs
+            try:
+                out, _ = controller.communicate(timeout=5)
+            except subprocess.TimeoutExpired:
+                controller.kill()
+                out, _ = controller.communicate()
+            pytest.fail(f"the controller did not stop within 20 s of SIGINT:\\n{{out[-6000:]}}")
     assert sim.returncode == 0, sim.stdout + sim.stderr
     result = json.loads(summary.read_text())
     assert result["time_ns"] == int(DURATION_S * 1e9)

@@ -67,7 +67,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import signal
 import sys
 import threading
 
@@ -82,6 +81,7 @@ from eco_sim.errors import EcoSimError
 from eco_sim.executor.executor import (EXIT_TOO_MANY_MISSES, DeterministicExecutor, Digest,
                                        OtherSimulatorError)
 from eco_sim.executor.settings import SimSettings, declare_settings
+from eco_sim.executor import stop_signal
 from eco_sim.models.parameters import RoadParams, VehicleParams
 from eco_sim.models.vehicle import DriverInputBlock
 
@@ -380,16 +380,14 @@ def sim_main(argv=None) -> int:
         return 2
     running = {"ex": None}
 
-    def _stop(signum, frame):
-        # Before the run: end at once; during it: end the loop at the next step boundary, so
-        # the last state is published and the summary written (rclpy's own handler would shut
-        # the context down under the loop's feet).
-        if running["ex"] is None:
-            raise KeyboardInterrupt(signal.Signals(signum).name)
-        running["ex"].stop_requested = True
+    def _stop() -> None:
+        # During the run: end the loop at the next step boundary, so the last state is published
+        # and the summary written (rclpy's own handler would shut the context down under the
+        # loop's feet). Before it: the run does not start.
+        if running["ex"] is not None:
+            running["ex"].stop_requested = True
 
-    signal.signal(signal.SIGINT, _stop)
-    signal.signal(signal.SIGTERM, _stop)
+    stop_signal.install(_stop, repeat_raises=False)
     nodes = []
     try:
         try:
@@ -401,6 +399,8 @@ def sim_main(argv=None) -> int:
         except KeyboardInterrupt:
             return 0
         running["ex"] = ex
+        if stop_signal.requested():     # a signal came while the sim was being built
+            return 0
         try:
             ex.refuse_if_other_simulator()
         except OtherSimulatorError as e:
