@@ -1036,9 +1036,13 @@ class DeterministicExecutor:
                 if self.latch.fresh:
                     self._apply(self.latch.take())
                 self._check_input_timeout()
-            # How many steps can run without anything to do between them.
+            # How many steps can run without anything to do between them. A demand is read at
+            # every step only by an external driver in free run as fast as possible; in lockstep
+            # it is read at period starts, and in real time the steps up to the next
+            # publication run at once after the pacing sleep, so a demand that arrived during
+            # the sleep is applied at the same step either way.
             n = 1
-            if not self.external:
+            if not self.external or s.lockstep or self.rate_factor > 0.0:
                 n = pub_every - k % pub_every
                 n = min(n, diag_every - k % diag_every)
                 if s.lockstep:
