@@ -27,8 +27,9 @@ A run, as pseudocode (``k`` = ``ctx.step``)::
         (a demand for a step after k is rejected as stale: after a reset, one of the old run)
         if the latched demand changed: set the driver block's state, refresh the outputs at t_k,
             publish /driver/pedal_applied
-        advance the diagram by one step (or, with the scenario's driver, by as many steps as
-            remain until the next publication, spin, pacing or period step: no input can change)
+        advance the diagram by as many steps as remain until the next publication, diagnostics,
+            pacing or period step (no input can change in between), or by one step for an
+            external driver in free run as fast as possible (its demand is read at every step)
         k += 1:  publish every topic if k % publish_every == 0; /diagnostics every diag_every
         real-time: at every pace_every-th step sleep until the wall deadline of t_k / factor,
             on a wait set of the services alone (idle.ServiceWait), spinning the ROS executor
