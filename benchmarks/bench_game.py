@@ -9,8 +9,11 @@ DDS → server → page, an upper bound of the key-press-to-applied-pedal time.
 Update rate: states the page receives per wall second during the drive.
 
 Players: ``eco-game --players N`` with one bot client per player, each driving the highway level
-(throttle 0.5, shifting at 2500 rev/min) for ``--drive-s`` seconds; each sim's summary counts its
-real-time overruns (a pacing deadline already past). Player K is in DDS domain BASE + K
+(throttle 0.5, shifting at 2500 rev/min) for ``--drive-s`` seconds, measured once every player
+drives; each sim's summary lists its real-time overruns (a pacing deadline past by more than
+``realtime_lag_tolerance_s``) with their sim times: those within the measured window are the
+figure, those of the whole drives (while the other players' processes start and stop) are shown
+beside it. Player K is in DDS domain BASE + K
 (``--domain-base``, default ROS_DOMAIN_ID + 1); pick a range no one else uses.
 
     python benchmarks/bench_game.py [--players 1,2,4,8] [--drive-s 30] [--domain-base D]
@@ -115,7 +118,8 @@ async def latency(base: str, n: int = 40) -> dict:
             "max_ms": samples[-1], "state_rate_hz": rate}
 
 
-async def bot(base: str, k: int, drive_s: float, driving: asyncio.Event, stop: asyncio.Event, ready: list) -> None:
+async def bot(base: str, k: int, drive_s: float, driving: asyncio.Event, stop: asyncio.Event, ready: list,
+              sim_time: dict) -> None:
     import aiohttp
     async with aiohttp.ClientSession() as s:
         ws = await s.ws_connect(f"{base}/ws?player={k}")
@@ -131,6 +135,7 @@ async def bot(base: str, k: int, drive_s: float, driving: asyncio.Event, stop: a
                 d = json.loads(m.data)
                 if d["type"] == "state":
                     last = d
+                    sim_time[k] = d["t_s"]
                     if d["rpm"] and d["rpm"] > 2500 and gear < 5 and d["gear"] == gear:
                         gear += 1
                 elif d["type"] == "results":
@@ -163,19 +168,22 @@ def players(n: int, drive_s: float, domain_base: int, tmp: Path, publish_period:
     server = Server(data, domain_base, n, publish_period, record)
     try:
         load0 = os.getloadavg()[0]
-        measured = {}
+        measured, window = {}, []     # window: each player's sim time at its start and its end
 
         async def all_bots():
-            driving, stop, ready = asyncio.Event(), asyncio.Event(), []
-            tasks = [asyncio.ensure_future(bot(server.base, k, drive_s, driving, stop, ready)) for k in range(n)]
+            driving, stop, ready, sim_time = asyncio.Event(), asyncio.Event(), [], {}
+            tasks = [asyncio.ensure_future(bot(server.base, k, drive_s, driving, stop, ready, sim_time))
+                     for k in range(n)]
             while len(ready) < n:
                 await asyncio.sleep(0.1)
                 if any(t.done() for t in tasks):
                     await asyncio.gather(*tasks)
             await asyncio.sleep(2.0)                       # past the start-up
             t0, cpu0, tree0 = time.monotonic(), _cpu_s(), _tree_cpu_s(server.proc.pid)
+            window[:] = [dict(sim_time)]
             await asyncio.sleep(drive_s)
             t1, cpu1, tree1 = time.monotonic(), _cpu_s(), _tree_cpu_s(server.proc.pid)
+            window.append(dict(sim_time))
             by_kind = {}
             for pid in tree1:
                 if pid in tree0:
@@ -189,12 +197,15 @@ def players(n: int, drive_s: float, domain_base: int, tmp: Path, publish_period:
         asyncio.run(all_bots())
     finally:
         server.stop()
-    overruns, sim_s = [], []
+    overruns, in_window, sim_s = [], [], []
     for summary in sorted(data.glob("drives/*/sim.json")):
         c = json.loads(summary.read_text())
         overruns.append(c["counters"]["realtime_overruns"])
+        k = int(summary.parent.name.rsplit("_p", 1)[1])
+        lo, hi = window[0].get(k, 0.0), window[1].get(k, 0.0)
+        in_window.append(sum(1 for o in c["realtime_overruns"] if lo <= o["time_s"] <= hi))
         sim_s.append(c.get("time_s", c.get("final", {}).get("time_s", 0.0)))
-    return {"players": n, "overruns": overruns, "machine_cpu_s_per_wall_s": measured["machine"],
+    return {"players": n, "overruns": overruns, "overruns_in_window": in_window, "machine_cpu_s_per_wall_s": measured["machine"],
             "game_cpu_s_per_wall_s": measured["game"], "by_kind": measured["by_kind"], "rss_mb": measured["rss_mb"], "loadavg_before": load0, "wall_s": measured["wall"]}
 
 
@@ -278,10 +289,13 @@ def main(argv=None) -> None:
                           for pp in args.publish_period.split(",") if pp]:
             args.period = period
             r = players(n, args.drive_s, args.domain_base, tmp, period, args.record)
-            ok = "no overrun" if not any(r["overruns"]) else f"overruns per sim {r['overruns']}"
+            ok = ("no overrun" if not any(r["overruns_in_window"])
+                  else f"overruns per sim {r['overruns_in_window']}")
+            whole = ("none" if not any(r["overruns"]) else
+                     f"{sum(r['overruns'])} in {sum(1 for o in r['overruns'] if o)} sim(s)")
             per = r["game_cpu_s_per_wall_s"] / n
             cores = os.cpu_count() or 2
-            print(f"--players {n:2d} --record {args.record} --publish-period {args.period:g}: {args.drive_s:g} s of real-time driving each: {ok}; the game's processes "
+            print(f"--players {n:2d} --record {args.record} --publish-period {args.period:g}: {args.drive_s:g} s of real-time driving each: {ok} (over the whole drives, start and end included: {whole}); the game's processes "
                   f"use {r['game_cpu_s_per_wall_s']:.2f} cores ({per * 100:.1f} % of a core per player: "
                   f"{cores} cores hold ~{int(cores / per)} players); machine busy "
                   f"{r['machine_cpu_s_per_wall_s']:.2f} of {cores} cores (load average before {r['loadavg_before']:.1f})",

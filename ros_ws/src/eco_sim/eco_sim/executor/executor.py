@@ -115,6 +115,11 @@ SIGNAL_ACK_TIMEOUT_S = 0.8
 """After SIGINT/SIGTERM, the longest end-of-run acknowledgement wait [s]: the last state reaches a
 recorder on a loaded machine, and the program still ends within about a second."""
 MAX_STEPS_PER_ADVANCE = 1000
+OVERRUNS_KEPT = 1000
+"""How many real-time overruns the summary lists with their sim time and lag (the counter counts
+them all)."""
+OVERRUN_LOG_PERIOD_S = 10.0
+"""Real-time overruns are logged at the first one, then at most once per this much wall time."""
 """The most steps advanced between two looks at the stop flag and the wall clock (a tiny step
 with a long publication period would otherwise run for minutes without a look)."""
 GRAPH_SETTLE_S = 1.5
@@ -234,6 +239,10 @@ class DeterministicExecutor:
                          "rejected_invalid_stamp": 0, "rejected_future": 0,
                          "rejected_not_owner": 0, "input_timeouts": 0,
                          "other_clock_publishers": 0, "other_simulators": 0}
+        #: The real-time overruns as (sim time [ns], how far behind the wall deadline was [ns]),
+        #: the first OVERRUNS_KEPT of them: when a sim fell behind, for the summary and benches.
+        self.overruns: list[tuple[int, int]] = []
+        self._overrun_logged_at = -math.inf
         #: Who may drive (the owner rule of /driver/pedal_demand).
         self.ownership = DriverOwnership(getattr(settings, "driver_node", ""),
                                          log=self.log.info, warn=self.log.warning)
@@ -639,6 +648,7 @@ class DeterministicExecutor:
         for k in self.latch.counts:
             self.latch.counts[k] = 0
         self.ownership.rejected.clear()
+        self.overruns.clear()
         self._last_input_ns = None
         self._input_timed_out = False
 
@@ -777,6 +787,21 @@ class DeterministicExecutor:
         if ready or now - self._last_spin >= IDLE_SPIN_PERIOD_S:
             self.spin(0.0)
 
+    def _count_overrun(self, time_ns: int, behind_ns: int) -> None:
+        """A pacing deadline past by more than realtime_lag_tolerance_s: counted, kept (the first
+        OVERRUNS_KEPT) and logged at most once per OVERRUN_LOG_PERIOD_S of wall time."""
+        self.counters["realtime_overruns"] += 1
+        if len(self.overruns) < OVERRUNS_KEPT:
+            self.overruns.append((time_ns, behind_ns))
+        now = time.monotonic()
+        if now - self._overrun_logged_at >= OVERRUN_LOG_PERIOD_S:
+            self._overrun_logged_at = now
+            self.log.warning(
+                f"real time: {behind_ns * 1e-6:.0f} ms behind the wall clock at t = "
+                f"{time_ns * 1e-9:.3f} s ({self.counters['realtime_overruns']} overrun(s) so far; "
+                f"the machine is too busy for rate {self.rate_factor:g}; logged at most every "
+                f"{OVERRUN_LOG_PERIOD_S:g} s, counted in /diagnostics)")
+
     def _pace(self) -> None:
         """Real time: spin callbacks until the wall deadline of the current sim time."""
         ctx = self.ctx
@@ -789,7 +814,7 @@ class DeterministicExecutor:
         action = pace_action(now, deadline, self.settings.realtime_lag_tolerance_ns)
         if action != "sleep":
             if action == "overrun":     # the pacing starts again from now
-                self.counters["realtime_overruns"] += 1
+                self._count_overrun(ctx.time_ns, now - deadline)
                 self._anchor = (now, ctx.time_ns, factor)
             self._spin_if_due()     # an unreachable rate must not starve the services
             return
@@ -1100,6 +1125,8 @@ class DeterministicExecutor:
         ctx = self.ctx
         out = {"step": ctx.step, "time_ns": ctx.time_ns, "counters": dict(self.counters),
                "verdict": self.verdict, "road_end": self.road_info(),
+               "realtime_overruns": [{"time_s": t * 1e-9, "behind_s": b * 1e-9}
+                                     for t, b in self.overruns],
                "signals": {n: repr(v) for n, v in zip(self.diagram.signal_names, ctx.signals)}}
         if self.digest is not None:
             out["digest"] = self.digest.result()
