@@ -4,7 +4,7 @@ A Python signal handler runs between two bytecodes of the main thread, wherever 
 be. An exception raised there (the usual ``KeyboardInterrupt``) can land inside a finalizer
 (``__del__`` of an rclpy ``Future``, of a message, of a socket), where Python prints
 "Exception ignored" and drops it: the program keeps running and never ends. Under load this
-happens. So the first signal only sets a flag; every loop of ours reads it at least every 50 ms
+happens. So the first signal only sets a flag; every loop of ours reads it at least every 0.2 s
 and tears down in ``finally``. A second signal raises ``KeyboardInterrupt``, a person's way out
 if something blocks.
 """
