@@ -5,6 +5,11 @@ from __future__ import annotations
 
 import csv
 import math
+import os
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -174,3 +179,49 @@ def test_the_table_is_identical_serial_and_on_two_and_one_dask_workers(cluster_c
     # same pedals for 6 s: the heavier car accelerates less (eq 12: m xddot = F_x - resistances)
     assert float(heavy["distance_m"]) < float(light["distance_m"])
     assert all(r["error"] == "" for r in serial)
+
+
+LONG = """
+name: long
+scenario: {config}/scenarios/udds_drive.yaml
+cycles: [{config}/cycles/udds.csv]
+duration_s: 300.0
+grid:
+  gear_ratio_scale: [0.9, 0.95, 1.0, 1.05, 1.1, 1.15, 1.2, 1.25]
+  follower.up_rpm: [2000.0, 2500.0, 3000.0]
+"""
+
+
+@pytest.mark.parametrize("how, sig", [(["--serial"], signal.SIGTERM), (["--workers", "1"], signal.SIGINT),
+                                      (["--workers", "1"], signal.SIGTERM)])
+def test_a_signal_stops_a_sweep_cleanly(tmp_path, how, sig):
+    """SIGINT or SIGTERM during a sweep: the cluster stopped, nothing written, exit 0 (the signal
+    sets a flag the wait for results reads; a KeyboardInterrupt raised by the handler could be
+    dropped inside a finalizer and leave the sweep running)."""
+    path = _sweep_file(tmp_path, LONG)
+    out = tmp_path / "out"
+    env = dict(os.environ, PYTHONUNBUFFERED="1", PYTHONFAULTHANDLER="1")
+    proc = subprocess.Popen([sys.executable, "-m", "eco_sim.cli", "sweep", str(path), "-o", str(out), *how],
+                            cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        line = proc.stdout.readline()               # the sweep has started
+        assert "variant(s) of 'long'" in line, line + proc.stderr.read()
+        time.sleep(1.0)
+        t0 = time.monotonic()
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=60)
+        took_s = time.monotonic() - t0
+    except subprocess.TimeoutExpired:
+        proc.send_signal(signal.SIGABRT)            # faulthandler: where it hangs
+        _, err = proc.communicate(timeout=10)
+        pytest.fail(f"the sweep did not stop within 60 s of {sig!r}:\n{err[-6000:]}")
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    assert proc.returncode == 0, err[-3000:]
+    assert "interrupted; the cluster stopped, nothing written" in err, err[-3000:]
+    assert not (out / "results.csv").exists()
+    assert took_s < 30.0, f"{took_s:.1f} s"
+    if "--serial" in how:
+        assert "Traceback" not in err, err[-3000:]

@@ -190,15 +190,14 @@ def write_leaderboard(rows: list[dict], assignment, assignment_path: str, path: 
     path.write_text("\n".join(lines) + "\n")
 
 
-from eco_sim.batch.cluster import start_client    # the cluster eco-sim sweep runs on too
+from eco_sim.batch.cluster import completed, start_client    # the cluster eco-sim sweep runs on too
+from eco_sim.executor import stop_signal
 
 
 def grade_folder(submissions: Path, assignment_path: str, out: Path, *, workers: int = 2,
                  scheduler: str | None = None, domain_base: int | None = None,
                  progress=print) -> tuple[list[dict], float]:
     """Grade every submission in ``submissions``; (ranked rows, wall seconds). Writes OUT's files."""
-    from dask.distributed import as_completed
-
     from eco_driver.grading.grade import grade_submission     # by name, also under python -m
     from eco_sim.assignments import load_assignment
 
@@ -215,7 +214,7 @@ def grade_folder(submissions: Path, assignment_path: str, out: Path, *, workers:
                                  pure=False)
                    for i, p in enumerate(entries)]
         rows = []
-        for fut in as_completed(futures):
+        for fut in completed(futures):
             r = fut.result()
             rows.append(r)
             what = (f"score {r['score']:.4f}" if r["accepted"] else f"REJECTED: {r['rejection']}")
@@ -265,12 +264,11 @@ def main(argv=None) -> int:
     where = args.scheduler or f"a local cluster of {args.workers} worker(s) on 127.0.0.1"
     print(f"eco-grade: {n} submission(s) in {args.submissions} against '{assignment.name}' on {where}",
           flush=True)
-    import signal
-    signal.signal(signal.SIGTERM, signal.default_int_handler)     # SIGTERM ends it as Ctrl-C does
     try:
-        rows, wall = grade_folder(args.submissions, args.assignment, out, workers=args.workers,
-                                  scheduler=args.scheduler, domain_base=args.domain_base,
-                                  progress=lambda s: print(s, flush=True))
+        with stop_signal.handled():     # Ctrl-C and SIGTERM: the cluster and its drives stopped
+            rows, wall = grade_folder(args.submissions, args.assignment, out, workers=args.workers,
+                                      scheduler=args.scheduler, domain_base=args.domain_base,
+                                      progress=lambda s: print(s, flush=True))
     except KeyboardInterrupt:
         print("eco-grade: interrupted; the cluster and every drive stopped, nothing written",
               file=sys.stderr)

@@ -38,6 +38,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
 from eco_sim.errors import EcoSimError
+from eco_sim.executor import stop_signal
 
 __all__ = ["Variant", "RESULT_COLUMNS", "FOLLOWER_PREFIX", "GEAR_RATIO_SCALE", "grid_variants",
            "run_variant", "run_batch"]
@@ -217,13 +218,13 @@ def run_batch(variants: Iterable[Variant], *, workers: int | None = None,
     rows: list[dict | None] = [None] * n
     if workers is None and scheduler is None and client is None:
         for i, v in enumerate(variants):
+            if stop_signal.requested():     # Ctrl-C or SIGTERM in eco-sim sweep --serial
+                raise KeyboardInterrupt(stop_signal.signal_name())
             rows[i] = run_variant(v, engine)
             if progress is not None:
                 progress(i + 1, n, rows[i])
         return rows
-    from dask.distributed import as_completed
-
-    from eco_sim.batch.cluster import start_client
+    from eco_sim.batch.cluster import completed, start_client
     own = client is None
     cluster = None
     if own:
@@ -233,7 +234,7 @@ def run_batch(variants: Iterable[Variant], *, workers: int | None = None,
         futures = [client.submit(run_variant, v, engine, key=f"variant-{batch}-{i}", pure=False)
                    for i, v in enumerate(variants)]
         index = {f.key: i for i, f in enumerate(futures)}
-        for done, fut in enumerate(as_completed(futures), 1):
+        for done, fut in enumerate(completed(futures), 1):
             i = index[fut.key]
             rows[i] = fut.result()
             fut.release()

@@ -7,6 +7,31 @@ By default an embedded ``LocalCluster`` of ``workers`` processes, one task at a 
 
 from __future__ import annotations
 
+from eco_sim.executor import stop_signal
+
+POLL_S = 0.05
+"""How often :func:`completed` looks at the stop flag while no task has finished [s]."""
+
+
+def completed(futures):
+    """Yield ``futures`` as they finish (``as_completed``); raise ``KeyboardInterrupt`` in the
+    caller's own code once SIGINT or SIGTERM has set :mod:`eco_sim.executor.stop_signal`'s flag
+    (installed by the command-line programs), so the caller stops its cluster in ``finally``
+    instead of a signal's exception being dropped inside a finalizer."""
+    import time
+
+    from dask.distributed import as_completed
+    pending = as_completed(futures)
+    while not pending.is_empty():
+        if stop_signal.requested():
+            raise KeyboardInterrupt(stop_signal.signal_name())
+        if not pending.has_ready():
+            time.sleep(POLL_S)
+            continue
+        yield from pending.next_batch(block=False)
+    if stop_signal.requested():
+        raise KeyboardInterrupt(stop_signal.signal_name())
+
 
 def start_client(workers: int, scheduler: str | None):
     """(client, cluster or None): close the client, then the cluster, when done."""

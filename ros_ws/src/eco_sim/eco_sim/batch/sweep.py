@@ -35,6 +35,7 @@ from typing import Any, Optional
 from eco_sim.batch import FOLLOWER_PREFIX, GEAR_RATIO_SCALE, RESULT_COLUMNS, Variant, grid_variants
 from eco_sim.config.loader import InvalidField, load
 from eco_sim.errors import ConfigError
+from eco_sim.executor import stop_signal
 
 GridValue = Any
 
@@ -251,19 +252,18 @@ def main(argv=None) -> int:
              or f"a local cluster of {args.workers} worker(s) on 127.0.0.1")
     print(f"eco-sim sweep: {len(variants)} variant(s) of '{spec.name or args.file}' on {where}, "
           f"engine {args.engine}", flush=True)
-    import signal
-    signal.signal(signal.SIGTERM, signal.default_int_handler)
     bar, progress = _progress(len(variants), sys.stderr.isatty(), args.quiet)
     t0 = time.perf_counter()
     try:
         kw = dict(workers=None if args.serial else args.workers,
                   scheduler=None if args.serial else args.scheduler, progress=progress,
                   engine=args.engine)
-        if bar is not None:
-            with bar:
+        with stop_signal.handled():     # Ctrl-C and SIGTERM: the cluster stopped, nothing written
+            if bar is not None:
+                with bar:
+                    rows = run_batch(variants, **kw)
+            else:
                 rows = run_batch(variants, **kw)
-        else:
-            rows = run_batch(variants, **kw)
     except KeyboardInterrupt:
         print("eco-sim sweep: interrupted; the cluster stopped, nothing written", file=sys.stderr)
         return 0

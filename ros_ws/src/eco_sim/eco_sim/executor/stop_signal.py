@@ -10,9 +10,10 @@ if something blocks.
 """
 from __future__ import annotations
 
+import contextlib
 import signal
 import threading
-from typing import Callable
+from typing import Callable, Iterator
 
 _requested = threading.Event()
 _name = {"signal": None}
@@ -42,6 +43,20 @@ def install(on_request: Callable[[], None] | None = None, repeat_raises: bool = 
     _callbacks[:] = [on_request] if on_request is not None else []
     signal.signal(signal.SIGINT, _on_signal)
     signal.signal(signal.SIGTERM, _on_signal)
+
+
+@contextlib.contextmanager
+def handled(on_request: Callable[[], None] | None = None, repeat_raises: bool = True) -> Iterator[None]:
+    """:func:`install` for the ``with`` block, the previous handlers restored after it (for a
+    ``main`` that may run inside another program, e.g. a test)."""
+    previous = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
+    install(on_request, repeat_raises)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous[0])
+        signal.signal(signal.SIGTERM, previous[1])
+        _requested.clear()
 
 
 def ignore() -> None:
