@@ -31,3 +31,25 @@ def test_summary_printed_from_dds_matches_the_run(rt, tmp_path):
     assert re.search(rf"fuel used\s+{fuel_l:.4f} L", out), out
     assert re.search(rf"consumption\s+{l_100km:.2f} L/100 km", out), out
     assert re.search(rf"economy\s+{MPG_US_TIMES_L_PER_100KM / l_100km:.2f} mpg", out), out
+
+
+import pytest  # noqa: E402
+
+
+@pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
+def test_a_signal_ends_dashboard_summary_cleanly(rt, client, sig):
+    """Waiting for a sim that never comes, SIGINT or SIGTERM ends it with exit 0, no traceback."""
+    import signal
+    import subprocess
+    dash = subprocess.Popen([sys.executable, "-m", "eco_sim.nodes.dashboard_summary", "--timeout", "60"],
+                            env=rt.env(), cwd=rt.REPO, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True)
+    try:
+        rt.wait_until(client, lambda: "dashboard_summary" in client.get_node_names(), 60,
+                      "dashboard_summary in the graph")
+        dash.send_signal(getattr(signal, sig))
+        code, out = rt.finish(dash, 20)
+    finally:
+        rt.stop(dash)
+    assert code == 0, out
+    assert "Traceback" not in out, out

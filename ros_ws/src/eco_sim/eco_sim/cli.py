@@ -21,6 +21,7 @@ prints a summary. ``--set`` overrides any scenario or vehicle parameter by dotte
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 import time
 
@@ -165,16 +166,23 @@ def main(argv=None) -> int:
         from eco_sim.batch.sweep import main as sweep_main
         return sweep_main(argv[1:])
     args = parser.parse_args(argv)
+    previous = signal.signal(signal.SIGTERM, signal.default_int_handler)   # SIGTERM as Ctrl-C
     try:
         return {"run": cmd_run, "validate": cmd_validate, "engine-map": cmd_engine_map,
                 "lessons": cmd_lessons, "cycles": cmd_cycles,
                 "new-controller": cmd_new_controller}[args.command](args)
+    except KeyboardInterrupt:
+        # Headless work is computation alone: stopping it anywhere loses nothing but itself.
+        print(f"eco-sim {args.command}: interrupted", file=sys.stderr)
+        return 0
     except EcoSimError as e:
         print(f"eco-sim: error: {e}", file=sys.stderr)
         return 2
     except (FileNotFoundError, IsADirectoryError) as e:
         print(f"eco-sim: error: {e}", file=sys.stderr)
         return 2
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

@@ -44,6 +44,19 @@ def compute(level) -> dict:
 
 
 def main(argv=None) -> int:
+    """``eco-game par``; Ctrl-C or SIGTERM: exit 0, nothing written (pars.yaml, the cache)."""
+    import signal
+    previous = signal.signal(signal.SIGTERM, signal.default_int_handler)
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:
+        print("eco-game par: interrupted; nothing written", file=sys.stderr)
+        return 0
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     if "--bags" in argv:
         from eco_driver.game.reference_bag import main as bags_main

@@ -236,7 +236,8 @@ def main(argv=None) -> int:
         for n in args.levels or list(levels):
             status = max(status, _one(n, levels, pars, data, params_file, args.force))
     except KeyboardInterrupt:          # Ctrl-C, or the game stopping: the drive was not cached
-        return 130
+        print("eco-game par --bags: interrupted; the drive was not cached", file=sys.stderr)
+        return 0
     return status
 
 

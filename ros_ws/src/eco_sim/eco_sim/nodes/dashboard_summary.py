@@ -6,7 +6,8 @@ Subscribes to ``/dashboard`` (eco_msgs/Dashboard) and keeps the newest message; 
 simulator stops publishing (no message for ``--idle`` seconds after the first, or the sim time
 reached ``--expect-end-s``) it prints distance, fuel used, average L/100 km and US mpg, and the
 sim time and step of the last reading, then exits 0. It exits 1 if no dashboard arrives within
-``--timeout`` seconds.
+``--timeout`` seconds. SIGINT or SIGTERM: the summary of what arrived so far, if anything, and
+exit 0.
 """
 
 from __future__ import annotations
@@ -19,6 +20,9 @@ import time
 import rclpy
 from eco_msgs.msg import Dashboard
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+
+from eco_sim.executor import stop_signal
 
 
 def format_summary(d) -> str:
@@ -39,7 +43,8 @@ def main(argv=None) -> int:
     p.add_argument("--expect-end-s", type=float, default=None,
                    help="end as soon as a message at or after this sim time arrives")
     args = p.parse_args(argv if argv is not None else sys.argv[1:])
-    rclpy.init()
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+    stop_signal.install()
     node = rclpy.create_node("dashboard_summary")
     last = {}
 
@@ -55,6 +60,10 @@ def main(argv=None) -> int:
         while True:
             rclpy.spin_once(node, timeout_sec=0.1)
             now = time.monotonic()
+            if stop_signal.requested():
+                if not last:
+                    return 0
+                break
             if not last:
                 if now - start > args.timeout:
                     print(f"dashboard_summary: no /dashboard within {args.timeout:g} s",
@@ -67,7 +76,10 @@ def main(argv=None) -> int:
                 break
         print(format_summary(last["msg"]))
         return 0
+    except KeyboardInterrupt:       # a second signal
+        return 0
     finally:
+        stop_signal.ignore()
         node.destroy_node()
         if rclpy.ok():
             rclpy.shutdown()

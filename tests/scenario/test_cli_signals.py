@@ -1,0 +1,62 @@
+"""Ctrl-C (SIGINT) and SIGTERM end the headless programs cleanly: exit 0, one line saying so, no
+traceback, nothing half-written."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+TCK = os.sysconf("SC_CLK_TCK")
+
+
+def _cpu_s(pid: int) -> float:
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / TCK
+
+
+def _env() -> dict:
+    src = [str(ROOT / "ros_ws" / "src" / "eco_sim"), str(ROOT / "ros_ws" / "src" / "eco_driver")]
+    return dict(os.environ, PYTHONPATH=os.pathsep.join(src + [os.environ.get("PYTHONPATH", "")]),
+                ECO_SIM_ROOT=str(ROOT), PYTHONUNBUFFERED="1", PYTHONFAULTHANDLER="1")
+
+
+#: (module and arguments, what it says when stopped, CPU seconds after which it is at work: its
+#: imports take about 0.1 s; the whole work 14 s and 2.8 s here)
+PROGRAMS = {
+    "eco-sim run": (["eco_sim.cli", "run", "config/scenarios/pull_away_flat.yaml", "--quiet",
+                     "--set", "duration_s=3000"], "eco-sim run: interrupted", 2.0),
+    "eco-game par": (["eco_driver.game.par", "--check"], "eco-game par: interrupted; nothing written", 1.0),
+}
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="Linux /proc needed")
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize("program", list(PROGRAMS))
+def test_a_signal_ends_a_headless_program_cleanly(program, sig):
+    args, said, at_work_cpu_s = PROGRAMS[program]
+    proc = subprocess.Popen([sys.executable, "-m", *args], cwd=ROOT, env=_env(),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 60
+        while _cpu_s(proc.pid) < at_work_cpu_s:
+            assert proc.poll() is None, proc.communicate()
+            assert time.monotonic() < deadline, "the program did not get going within 60 s"
+            time.sleep(0.05)
+        proc.send_signal(sig)
+        out, err = proc.communicate(timeout=30)
+    except subprocess.TimeoutExpired:
+        proc.send_signal(signal.SIGABRT)           # faulthandler: where it hangs
+        out, err = proc.communicate(timeout=10)
+        pytest.fail(f"{program} did not stop within 30 s of {sig!r}:\n{err[-6000:]}")
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    assert proc.returncode == 0, err[-3000:]
+    assert said in err, err[-3000:]
+    assert "Traceback" not in err, err[-3000:]
