@@ -14,6 +14,8 @@ from pathlib import Path
 
 import pytest
 
+from tests import stopping
+
 from eco_sim.batch import grid_variants, run_batch, run_variant
 from eco_sim.batch.sweep import load_sweep, main as sweep_main
 from eco_sim.config.scenario import load_scenario
@@ -208,13 +210,8 @@ def test_a_signal_stops_a_sweep_cleanly(tmp_path, how, sig):
         assert "variant(s) of 'long'" in line, line + proc.stderr.read()
         time.sleep(1.0)
         t0 = time.monotonic()
-        proc.send_signal(sig)
-        _, err = proc.communicate(timeout=60)
+        _, _, err = stopping.stop(proc, sig, timeout=60)
         took_s = time.monotonic() - t0
-    except subprocess.TimeoutExpired:
-        proc.send_signal(signal.SIGABRT)            # faulthandler: where it hangs
-        _, err = proc.communicate(timeout=10)
-        pytest.fail(f"the sweep did not stop within 60 s of {sig!r}:\n{err[-6000:]}")
     finally:
         if proc.poll() is None:
             proc.kill()

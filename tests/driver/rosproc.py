@@ -7,6 +7,7 @@ import sys
 import time
 from pathlib import Path
 
+from tests import stopping
 from eco_sim.description import published_topics
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -43,19 +44,7 @@ def run(name: str, *args, timeout=60) -> subprocess.CompletedProcess:
 
 
 def stop(proc: subprocess.Popen, sig=signal.SIGINT, timeout=20) -> tuple[int, str, str]:
-    if proc.poll() is None:
-        proc.send_signal(sig)
-    try:
-        out, err = proc.communicate(timeout=timeout)
-    except subprocess.TimeoutExpired:
-        proc.send_signal(signal.SIGABRT)          # faulthandler: where it hangs, on stderr
-        try:
-            out, err = proc.communicate(timeout=5)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            out, err = proc.communicate()
-        raise AssertionError(f"process did not stop within {timeout} s after {sig!r}: {err[-6000:]}")
-    return proc.returncode, out, err
+    return stopping.stop(proc, sig, timeout)
 
 
 def wait_for(predicate, timeout: float, what: str, spin=None):

@@ -7,13 +7,14 @@ the source tree on PYTHONPATH; every wait has a timeout, and every process start
 
 import json
 import os
-import signal
 import subprocess
 import sys
 import time
 from pathlib import Path
 
 import pytest
+
+from tests import stopping
 
 REPO = Path(__file__).resolve().parents[2]
 HERE = Path(__file__).resolve().parent
@@ -52,17 +53,9 @@ def start_helper(name: str, *args):
 
 
 def finish(proc, timeout: float):
-    """Wait for ``proc`` (bounded); kill it if it overruns. Returns (returncode, output)."""
-    try:
-        out, _ = proc.communicate(timeout=timeout)
-    except subprocess.TimeoutExpired:
-        proc.send_signal(signal.SIGABRT)          # faulthandler: where it hangs
-        try:
-            out, _ = proc.communicate(timeout=5)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            out, _ = proc.communicate()
-        pytest.fail(f"process {proc.args} did not finish within {timeout} s:\n{out}")
+    """Wait for ``proc`` (bounded; if it overruns, fail with its stacks). Returns (returncode,
+    output)."""
+    out, _ = stopping.finish(proc, timeout)
     return proc.returncode, out
 
 

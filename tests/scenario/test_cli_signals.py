@@ -10,6 +10,8 @@ from pathlib import Path
 
 import pytest
 
+from tests import stopping
+
 ROOT = Path(__file__).resolve().parents[2]
 TCK = os.sysconf("SC_CLK_TCK")
 
@@ -47,12 +49,7 @@ def test_a_signal_ends_a_headless_program_cleanly(program, sig):
             assert proc.poll() is None, proc.communicate()
             assert time.monotonic() < deadline, "the program did not get going within 60 s"
             time.sleep(0.05)
-        proc.send_signal(sig)
-        out, err = proc.communicate(timeout=30)
-    except subprocess.TimeoutExpired:
-        proc.send_signal(signal.SIGABRT)           # faulthandler: where it hangs
-        out, err = proc.communicate(timeout=10)
-        pytest.fail(f"{program} did not stop within 30 s of {sig!r}:\n{err[-6000:]}")
+        _, _, err = stopping.stop(proc, sig, timeout=30)
     finally:
         if proc.poll() is None:
             proc.kill()
