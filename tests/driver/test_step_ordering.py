@@ -101,3 +101,45 @@ def test_a_demand_claiming_a_step_far_ahead_of_the_sim_is_filed_where_it_arrived
     demands = [(step, log_ns) for t, log_ns, step, _ in read_bag(tmp_path / "hijack").messages
                if t == "/driver/pedal_demand"]
     assert demands == [(52, 52 * STEP_NS), (52, 49 * STEP_NS)]
+
+
+def _record_with_a_late_topic(tmp_path, name, b_after_s, match_wait_s=30.0):
+    """/a for steps 0..199 over 2 s of wall time; /b's first messages (steps 0..) only after
+    ``b_after_s``, as when DDS matched the recorder's /b reader late: /b is expected."""
+    wall = FakeWall()
+    w = BagWriter(tmp_path / name)
+    rec = StepOrderedRecorder(w, step_ns=STEP_NS, lag_steps=10, lag_wall_s=4.0, wall_clock=wall,
+                              expected_topics=["/a", "/b"], match_wait_s=match_wait_s)
+    rec.add_topic("/a", "rosgraph_msgs/msg/Clock")
+    rec.add_topic("/b", "rosgraph_msgs/msg/Clock")
+    written_before_b = 0
+    for k in range(200):
+        rec.add("/a", _clock_at(k))
+        wall.t_s += 0.01
+    wall.t_s += b_after_s - 2.0
+    rec.add("/a", _clock_at(200))
+    written_before_b = rec.flushed_through
+    for k in range(201):
+        rec.add("/b", _clock_at(k))
+    rec.flush()
+    w.close()
+    return rec, written_before_b, [(t, step) for t, _, step, _ in read_bag(tmp_path / name).messages]
+
+
+def test_no_step_is_written_until_every_expected_topic_has_delivered(tmp_path):
+    """/b 10 s late (beyond the 4 s lag): before, its first steps were written late, after /a's
+    later steps, and two recordings of one run differed; now every step waits for /b."""
+    rec, written_before_b, order = _record_with_a_late_topic(tmp_path, "held", b_after_s=10.0)
+    assert written_before_b == -1                  # nothing written while /b was missing
+    assert [s for _, s in order] == sorted(s for _, s in order)
+    assert order[:3] == [("/a", 0), ("/b", 0), ("/a", 1)]
+    assert rec.late_messages == 0 and len(order) == 402
+    assert not rec.gave_up_waiting
+
+
+def test_a_topic_that_never_comes_is_waited_for_match_wait_s_at_most(tmp_path):
+    rec, written_before_b, order = _record_with_a_late_topic(tmp_path, "gave_up", b_after_s=40.0,
+                                                             match_wait_s=30.0)
+    assert rec.gave_up_waiting
+    assert written_before_b >= 0                   # written without /b after 30 s
+    assert rec.late_messages > 0 and len(order) == 402     # /b's late steps written, none lost

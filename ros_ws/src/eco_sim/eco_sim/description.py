@@ -459,6 +459,12 @@ def published_topics(subsystems: Sequence[Subsystem] = VEHICLE) -> dict[str, str
     return {t.name: t.msg_type for s in subsystems for t in s.topics if t.available}
 
 
+def round_topics(subsystems: Sequence[Subsystem] = VEHICLE) -> tuple[str, ...]:
+    """The topics the simulator publishes at every publication (``rate`` "publish period")."""
+    return tuple(t.name for s in subsystems for t in s.topics
+                 if t.available and t.rate.startswith("publish period"))
+
+
 def subscribed_topics(subsystems: Sequence[Subsystem] = VEHICLE) -> dict[str, str]:
     """{topic: message type} of every topic the simulator subscribes to."""
     return {t.name: t.msg_type for s in subsystems for t in s.subscribes}

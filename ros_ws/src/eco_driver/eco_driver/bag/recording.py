@@ -11,6 +11,13 @@ are therefore never reordered on replay, and two recordings of the same run are 
 The log time of a message is its header stamp (or /clock time); for a message without one, the newest /clock
 time (sim clock, never the wall). ``step_ns`` is given, or learnt from the first eco_msgs state
 whose stamp is a whole multiple of its step.
+
+``expected_topics``: the topics the sim publishes in every round (the recorder passes the selected
+ones of :func:`eco_sim.description.round_topics`). Until each has delivered a message, no step is
+written (for at most ``match_wait_s`` of wall time after the first message): on a loaded machine
+DDS may match the recorder's reader of one topic seconds after the others, and the sim's first
+messages on it then arrive, repaired from the sim's history, long after the later steps of the
+other topics; holding the steps keeps them in their place.
 """
 
 from __future__ import annotations
@@ -32,7 +39,8 @@ is its sender's word, not the sim's: one further ahead of the newest sim step se
 
 class StepOrderedRecorder:
     def __init__(self, writer: BagWriter, step_ns: int | None = None, lag_steps: int = 2000,
-                 lag_wall_s: float = 4.0, wall_clock=time.monotonic):
+                 lag_wall_s: float = 4.0, wall_clock=time.monotonic, expected_topics=(),
+                 match_wait_s: float = 30.0):
         self.writer = writer
         self.step_ns = step_ns
         self.lag_steps = lag_steps
@@ -48,6 +56,12 @@ class StepOrderedRecorder:
         self.flushed_through = -1
         self.late_messages = 0            # arrived for a step already written (written late)
         self.received = 0
+        #: Expected topics that have delivered nothing yet; while any is missing (and for at most
+        #: match_wait_s after the first message) no step is written.
+        self.missing_topics: set[str] = set(expected_topics)
+        self.match_wait_s = match_wait_s
+        self._first_wall: float | None = None
+        self.gave_up_waiting = False      # match_wait_s passed with a topic still missing
 
     def add_topic(self, topic: str, type_name: str, offered_qos: str = "") -> None:
         self.writer.add_topic(topic, type_name, offered_qos)
@@ -84,6 +98,17 @@ class StepOrderedRecorder:
         self._buffer[step].append((topic, self._arrival, log_ns, data))
         self._arrival += 1
         self.received += 1
+        if topic in self.missing_topics:
+            self.missing_topics.discard(topic)
+            if not self.missing_topics and not self.gave_up_waiting:
+                # The last one has come: its first messages are arriving now, repaired, so the
+                # steps held so far get the wall-time lag again from now on.
+                now = self._wall_clock()
+                for s, seen in self._passed.items():
+                    if seen != float("-inf"):
+                        self._passed[s] = now
+        if self._first_wall is None:
+            self._first_wall = self._wall_clock()
         if step > self.max_step:
             if self.max_step in self._buffer:
                 self._passed.setdefault(self.max_step, self._wall_clock())
@@ -95,6 +120,8 @@ class StepOrderedRecorder:
         stop at the first step the sim was seen past less than ``lag_wall_s`` ago. Returns the
         number of messages written."""
         n = 0
+        if aged and self._waiting_for_a_topic():
+            return 0
         oldest_allowed = self._wall_clock() - self.lag_wall_s if aged else None
         while self._steps and (through_step is None or self._steps[0] <= through_step):
             s = self._steps[0]
@@ -107,6 +134,14 @@ class StepOrderedRecorder:
                 n += 1
             self.flushed_through = max(self.flushed_through, s)
         return n
+
+    def _waiting_for_a_topic(self) -> bool:
+        if not self.missing_topics or self.gave_up_waiting or self._first_wall is None:
+            return False
+        if self._wall_clock() - self._first_wall < self.match_wait_s:
+            return True
+        self.gave_up_waiting = True
+        return False
 
     def pending(self) -> int:
         return sum(len(v) for v in self._buffer.values())

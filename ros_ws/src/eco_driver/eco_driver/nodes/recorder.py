@@ -58,7 +58,7 @@ from eco_driver.bag.recording import INPUT_TOPICS, SourceGuard, StepOrderedRecor
 from eco_driver.bag.run_config import CONFIG_TOPIC, SIM_CONFIG_TOPIC, dump, run_config
 from eco_driver.bag.writer import COMPRESSIONS, BagWriter, check_new_bag_path
 from eco_driver.nodes.params import repo_root
-from eco_sim.description import published_topics, subscribed_topics
+from eco_sim.description import published_topics, round_topics, subscribed_topics
 
 DEFAULT_EXCLUDED = ("/rosout", "/parameter_events", "/eco_sim/presence")
 DRAIN_S = 2.0
@@ -192,7 +192,8 @@ def main(argv=None) -> int:
     signal.signal(signal.SIGTERM, _request_stop)
     lag_steps = int(args.lag_s * 1e9 // step_ns) if step_ns else 2000
     rec = StepOrderedRecorder(writer, step_ns=step_ns, lag_steps=max(1, lag_steps),
-                              lag_wall_s=args.lag_wall_s)
+                              lag_wall_s=args.lag_wall_s,
+                              expected_topics=[t for t in round_topics() if _selected(t, args)])
     guard = SourceGuard({t for t in SIM_TOPICS if _selected(t, args)})
     steps = {"first": None, "last": None}
     two_sources = []
@@ -276,6 +277,7 @@ def main(argv=None) -> int:
         if args.resume_sim:
             resume_paused_sim(node, executor, subs, stop, steps)
         last_received, idle_since = rec.received, time.monotonic()
+        warned_missing = False
         end_ns = None if args.duration is None else int(args.duration * 1e9)
         print(f"eco-record: recording to {args.output} (config sha256 {cfg_hash[:12]})", file=sys.stderr, flush=True)
         # The messages are taken here, every one waiting, after a wait on the subscriptions
@@ -309,6 +311,11 @@ def main(argv=None) -> int:
                 check_publishers()
                 next_discovery = now + args.discovery_period
             writer.tick(now)
+            if rec.gave_up_waiting and not warned_missing:
+                warned_missing = True
+                print(f"eco-record: nothing on {', '.join(sorted(rec.missing_topics))} within "
+                      f"{rec.match_wait_s:g} s of the first message; writing the steps without "
+                      "waiting for it", file=sys.stderr, flush=True)
             if rec.received != last_received:
                 last_received, idle_since = rec.received, now
             elif now - idle_since > 1.0 and rec.pending():

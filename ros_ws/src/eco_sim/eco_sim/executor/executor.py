@@ -122,6 +122,10 @@ OVERRUN_LOG_PERIOD_S = 10.0
 """Real-time overruns are logged at the first one, then at most once per this much wall time."""
 """The most steps advanced between two looks at the stop flag and the wall clock (a tiny step
 with a long publication period would otherwise run for minutes without a look)."""
+START_ACK_TIMEOUT_S = 5.0
+"""With ``--wait-for``: after the first publication, the longest wait [s] until every reliable
+subscriber has acknowledged it (a reader whose side of the match is not done yet gets the first
+messages only when it is; a recorder would see them long after the next steps)."""
 GRAPH_SETTLE_S = 1.5
 """Before step 0, how long after its participant was created the sim gives discovery to show
 another simulator on the domain (most of it passes while the diagram is built) [s]."""
@@ -249,6 +253,7 @@ class DeterministicExecutor:
         self._pub_names: dict[bytes, str] = {}
         self._pub_names_at = -math.inf
         self.stop_requested = False     # set by a signal handler: the run ends cleanly
+        self._ack_first_publication = False     # set by wait_for_subscribers
         #: End the run at the first publication whose body.position_m is at least this [m]
         #: (``sim --stop-at-position``: a game level's finish line); None: no such end.
         self.stop_at_position_m: float | None = None
@@ -979,6 +984,7 @@ class DeterministicExecutor:
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline and not self.stop_requested:
             if all(pubs[t].get_subscription_count() > 0 for t in topics):
+                self._ack_first_publication = True
                 return True
             self.spin(0.05)
         self.log.warning(f"no subscriber on {', '.join(topics)} within {timeout_s:g} s; "
@@ -1032,6 +1038,8 @@ class DeterministicExecutor:
             self._wait_for_controller()
         self.publish_all()
         self.publish_diagnostics()
+        if self._ack_first_publication:     # --wait-for: the subscribers have step 0 first
+            self.wait_for_acknowledgements(START_ACK_TIMEOUT_S)
         pub_every, diag_every = s.publish_every, s.diagnostics_every
         spin_wall_s = s.spin_period_s
         self._beat = time.monotonic()
