@@ -38,7 +38,7 @@ acknowledgements awaited, summary written), at the first publication where the v
 ``body.position_m`` is at least M [m]: a game level's finish line (recorded in /eco_sim/config's
 executor settings as ``stop_at_position_m``).
 ``--wait-for TOPIC``: before step 0 wait up to 10 s (``--wait-for-timeout S``) for a subscriber on TOPIC (so a separate
-process, e.g. ``dashboard_summary``, sees the whole drive). ``--summary PATH``: write the final step, every signal, the counters and the real-time overruns (sim time and lag of each) as JSON; with ``--digest``
+process, e.g. ``dashboard_summary``, sees the whole drive), then up to 5 s until the first publication is acknowledged. ``--summary PATH``: write the final step, every signal, the counters and the real-time overruns (sim time and lag of each) as JSON; with ``--digest``
 also SHA-256 digests of every published message (the determinism tests use this).
 
 ``--config`` and ``--scenario`` paths that do not exist as given are taken relative to the
