@@ -115,13 +115,13 @@ SIGNAL_ACK_TIMEOUT_S = 0.8
 """After SIGINT/SIGTERM, the longest end-of-run acknowledgement wait [s]: the last state reaches a
 recorder on a loaded machine, and the program still ends within about a second."""
 MAX_STEPS_PER_ADVANCE = 1000
+"""The most steps advanced between two looks at the stop flag and the wall clock (a tiny step
+with a long publication period would otherwise run for minutes without a look)."""
 OVERRUNS_KEPT = 1000
 """How many real-time overruns the summary lists with their sim time and lag (the counter counts
 them all)."""
 OVERRUN_LOG_PERIOD_S = 10.0
 """Real-time overruns are logged at the first one, then at most once per this much wall time."""
-"""The most steps advanced between two looks at the stop flag and the wall clock (a tiny step
-with a long publication period would otherwise run for minutes without a look)."""
 START_ACK_TIMEOUT_S = 5.0
 """With ``--wait-for``: after the first publication, the longest wait [s] until every reliable
 subscriber has acknowledged it (a reader whose side of the match is not done yet gets the first
