@@ -205,7 +205,8 @@ class Simulator:
         was built has changed since: a block's methods or witnesses, an attribute through which
         an inlined body reached another object's method (a block's ``engine_map``), a module
         global an inlined body bound. The step holds what it read then, so the change would not
-        apply. Called before every run of the generated code (about 1 µs)."""
+        apply. Called before every run of the generated code: about 6 µs for the Table 3 car (66
+        attributes, 55 globals), 1 % of a ROS step when eight steps run per publication."""
         for obj, name, value in self._watched:
             if getattr(obj, name, _MISSING) != value:     # a bound method: equal if the same
                 what = f"block '{obj.name}'" if isinstance(obj, Block) else \
