@@ -21,11 +21,11 @@ prints a summary. ``--set`` overrides any scenario or vehicle parameter by dotte
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
 import time
 
 from eco_sim.errors import EcoSimError
+from eco_sim.executor import stop_signal
 from eco_sim.fuel_economy import l_per_100km, mpg_us
 
 
@@ -166,13 +166,12 @@ def main(argv=None) -> int:
         from eco_sim.batch.sweep import main as sweep_main
         return sweep_main(argv[1:])
     args = parser.parse_args(argv)
-    previous = signal.signal(signal.SIGTERM, signal.default_int_handler)   # SIGTERM as Ctrl-C
     try:
-        return {"run": cmd_run, "validate": cmd_validate, "engine-map": cmd_engine_map,
-                "lessons": cmd_lessons, "cycles": cmd_cycles,
-                "new-controller": cmd_new_controller}[args.command](args)
-    except KeyboardInterrupt:
-        # Headless work is computation alone: stopping it anywhere loses nothing but itself.
+        with stop_signal.sigterm_as_ctrl_c():
+            return {"run": cmd_run, "validate": cmd_validate, "engine-map": cmd_engine_map,
+                    "lessons": cmd_lessons, "cycles": cmd_cycles,
+                    "new-controller": cmd_new_controller}[args.command](args)
+    except KeyboardInterrupt:       # Ctrl-C or SIGTERM
         print(f"eco-sim {args.command}: interrupted", file=sys.stderr)
         return 0
     except EcoSimError as e:
@@ -181,8 +180,6 @@ def main(argv=None) -> int:
     except (FileNotFoundError, IsADirectoryError) as e:
         print(f"eco-sim: error: {e}", file=sys.stderr)
         return 2
-    finally:
-        signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

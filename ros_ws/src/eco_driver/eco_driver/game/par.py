@@ -45,15 +45,13 @@ def compute(level) -> dict:
 
 def main(argv=None) -> int:
     """``eco-game par``; Ctrl-C or SIGTERM: exit 0, nothing written (pars.yaml, the cache)."""
-    import signal
-    previous = signal.signal(signal.SIGTERM, signal.default_int_handler)
+    from eco_sim.executor import stop_signal
     try:
-        return _main(argv)
+        with stop_signal.sigterm_as_ctrl_c():
+            return _main(argv)
     except KeyboardInterrupt:
         print("eco-game par: interrupted; nothing written", file=sys.stderr)
         return 0
-    finally:
-        signal.signal(signal.SIGTERM, previous)
 
 
 def _main(argv=None) -> int:

@@ -218,8 +218,7 @@ def run_batch(variants: Iterable[Variant], *, workers: int | None = None,
     rows: list[dict | None] = [None] * n
     if workers is None and scheduler is None and client is None:
         for i, v in enumerate(variants):
-            if stop_signal.requested():     # Ctrl-C or SIGTERM in eco-sim sweep --serial
-                raise KeyboardInterrupt(stop_signal.signal_name())
+            stop_signal.raise_if_requested()    # Ctrl-C or SIGTERM in eco-sim sweep --serial
             rows[i] = run_variant(v, engine)
             if progress is not None:
                 progress(i + 1, n, rows[i])

@@ -23,14 +23,12 @@ def completed(futures):
     from dask.distributed import as_completed
     pending = as_completed(futures)
     while not pending.is_empty():
-        if stop_signal.requested():
-            raise KeyboardInterrupt(stop_signal.signal_name())
+        stop_signal.raise_if_requested()
         if not pending.has_ready():
             time.sleep(POLL_S)
             continue
         yield from pending.next_batch(block=False)
-    if stop_signal.requested():
-        raise KeyboardInterrupt(stop_signal.signal_name())
+    stop_signal.raise_if_requested()
 
 
 def start_client(workers: int, scheduler: str | None):

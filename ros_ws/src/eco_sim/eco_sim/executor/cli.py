@@ -396,8 +396,6 @@ def sim_main(argv=None) -> int:
             # rclpy rejects a value outside a parameter's declared range when it is declared.
             print(f"sim: {args.config}: {e}", file=sys.stderr)
             return 2
-        except KeyboardInterrupt:
-            return 0
         running["ex"] = ex
         if stop_signal.requested():     # a signal came while the sim was being built
             return 0
@@ -410,8 +408,6 @@ def sim_main(argv=None) -> int:
             if args.wait_for:
                 ex.wait_for_subscribers(args.wait_for, args.wait_for_timeout)
             ex.run(settings.duration_ns)
-        except KeyboardInterrupt:
-            pass
         except EcoSimError as e:
             print(f"sim: the run stopped: {e}", file=sys.stderr)
             return 1

@@ -16,20 +16,19 @@ import threading
 from typing import Callable, Iterator
 
 _requested = threading.Event()
-_name = {"signal": None}
-_callbacks: list[Callable[[], None]] = []
-_repeat_raises = {"on": True}
+#: The signal that came, the callback of install() and whether a repeat raises.
+_state: dict = {"signal": None, "on_request": None, "repeat_raises": True}
 
 
 def _on_signal(signum, frame) -> None:
     if _requested.is_set():
-        if _repeat_raises["on"]:
+        if _state["repeat_raises"]:
             raise KeyboardInterrupt(signal.Signals(signum).name)
         return
-    _name["signal"] = signal.Signals(signum).name
+    _state["signal"] = signal.Signals(signum).name
     _requested.set()
-    for f in _callbacks:
-        f()
+    if _state["on_request"] is not None:
+        _state["on_request"]()
 
 
 def install(on_request: Callable[[], None] | None = None, repeat_raises: bool = True) -> None:
@@ -38,9 +37,7 @@ def install(on_request: Callable[[], None] | None = None, repeat_raises: bool = 
     ``repeat_raises=False``: a second signal changes nothing (for a program whose every wait
     reads the flag, such as the sim, which then always ends at a step boundary)."""
     _requested.clear()
-    _repeat_raises["on"] = repeat_raises
-    _name["signal"] = None
-    _callbacks[:] = [on_request] if on_request is not None else []
+    _state.update(signal=None, on_request=on_request, repeat_raises=repeat_raises)
     signal.signal(signal.SIGINT, _on_signal)
     signal.signal(signal.SIGTERM, _on_signal)
 
@@ -72,4 +69,23 @@ def requested() -> bool:
 
 def signal_name() -> str | None:
     """'SIGINT' or 'SIGTERM' once one came, else None."""
-    return _name["signal"]
+    return _state["signal"]
+
+
+def raise_if_requested() -> None:
+    """Raise ``KeyboardInterrupt`` here, in the caller's own code, once the flag is set: for a
+    loop whose caller ends on ``KeyboardInterrupt`` (a sweep's wait for results)."""
+    if _requested.is_set():
+        raise KeyboardInterrupt(_state["signal"])
+
+
+@contextlib.contextmanager
+def sigterm_as_ctrl_c() -> Iterator[None]:
+    """SIGTERM raises ``KeyboardInterrupt`` as Ctrl-C does, for the ``with`` block: for a program
+    of computation alone (``eco-sim run``, ``eco-game par``), which may stop anywhere, losing only
+    its own work; the previous handler is restored after it."""
+    previous = signal.signal(signal.SIGTERM, signal.default_int_handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
