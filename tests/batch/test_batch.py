@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import csv
 import math
-import os
 import signal
 import subprocess
 import sys
@@ -15,6 +14,7 @@ from pathlib import Path
 import pytest
 
 from tests import stopping
+from tests.driver import rosproc
 
 from eco_sim.batch import grid_variants, run_batch, run_variant
 from eco_sim.batch.sweep import load_sweep, main as sweep_main
@@ -202,9 +202,8 @@ def test_a_signal_stops_a_sweep_cleanly(tmp_path, how, sig):
     dropped inside a finalizer and leave the sweep running)."""
     path = _sweep_file(tmp_path, LONG)
     out = tmp_path / "out"
-    env = dict(os.environ, PYTHONUNBUFFERED="1", PYTHONFAULTHANDLER="1")
     proc = subprocess.Popen([sys.executable, "-m", "eco_sim.cli", "sweep", str(path), "-o", str(out), *how],
-                            cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            cwd=ROOT, env=rosproc.env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         line = proc.stdout.readline()               # the sweep has started
         assert "variant(s) of 'long'" in line, line + proc.stderr.read()

@@ -112,7 +112,6 @@ def _record_with_a_late_topic(tmp_path, name, b_after_s, match_wait_s=30.0):
                               expected_topics=["/a", "/b"], match_wait_s=match_wait_s)
     rec.add_topic("/a", "rosgraph_msgs/msg/Clock")
     rec.add_topic("/b", "rosgraph_msgs/msg/Clock")
-    written_before_b = 0
     for k in range(200):
         rec.add("/a", _clock_at(k))
         wall.t_s += 0.01

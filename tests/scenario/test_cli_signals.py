@@ -11,20 +11,14 @@ from pathlib import Path
 import pytest
 
 from tests import stopping
+from tests.driver.rosproc import ROOT, env
 
-ROOT = Path(__file__).resolve().parents[2]
 TCK = os.sysconf("SC_CLK_TCK")
 
 
 def _cpu_s(pid: int) -> float:
     fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / TCK
-
-
-def _env() -> dict:
-    src = [str(ROOT / "ros_ws" / "src" / "eco_sim"), str(ROOT / "ros_ws" / "src" / "eco_driver")]
-    return dict(os.environ, PYTHONPATH=os.pathsep.join(src + [os.environ.get("PYTHONPATH", "")]),
-                ECO_SIM_ROOT=str(ROOT), PYTHONUNBUFFERED="1", PYTHONFAULTHANDLER="1")
 
 
 #: (module and arguments, what it says when stopped, CPU seconds after which it is at work: its
@@ -41,7 +35,7 @@ PROGRAMS = {
 @pytest.mark.parametrize("program", list(PROGRAMS))
 def test_a_signal_ends_a_headless_program_cleanly(program, sig):
     args, said, at_work_cpu_s = PROGRAMS[program]
-    proc = subprocess.Popen([sys.executable, "-m", *args], cwd=ROOT, env=_env(),
+    proc = subprocess.Popen([sys.executable, "-m", *args], cwd=ROOT, env=env(),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.monotonic() + 60
